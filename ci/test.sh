@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# The whole test suite: install what is missing, then build twice and run every test in both:
+#   build/ci-release  Release, warnings as errors
+#   build/ci-asan     Debug with AddressSanitizer + UndefinedBehaviorSanitizer, warnings as errors
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+bash ci/install-deps.sh
+jobs=$(nproc)
+
+echo "== release build (-Werror)"
+bash ci/build.sh build/ci-release -DCMAKE_BUILD_TYPE=Release -DFURNACE_WERROR=ON
+(cd build/ci-release && ctest --output-on-failure -j "$jobs")
+
+echo "== AddressSanitizer + UndefinedBehaviorSanitizer build (-Werror)"
+bash ci/build.sh build/ci-asan -DCMAKE_BUILD_TYPE=Debug -DFURNACE_WERROR=ON -DFURNACE_SANITIZE=ON
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+(cd build/ci-asan && ctest --output-on-failure -j "$jobs")

@@ -1,0 +1,34 @@
+# The furnace library (C17) and the furnace command.
+add_library(furnace_engine STATIC
+  src/core/context.c
+  src/core/rng.c
+  src/core/sampling.c
+  src/geometry/bbox.c
+  src/geometry/intersect.c
+  src/camera/pinhole.c
+  src/materials/material.c
+  src/materials/lambert.c
+  src/materials/black.c
+  src/scene/scene.c
+  src/scene/scene_json.c
+  src/scene/mesh_import.c
+  src/scene/file_hash.c
+  src/accel/accel.c
+  src/accel/brute.c
+  src/accel/bvh_median.c
+  src/integrators/integrator.c
+  src/integrators/path.c
+  src/render/render.c
+  src/image/film.c
+  src/image/oiio_bridge.cpp
+)
+target_include_directories(furnace_engine PUBLIC include PRIVATE src)
+target_compile_definitions(furnace_engine PRIVATE FN_VERSION_STRING="${PROJECT_VERSION}")
+target_link_libraries(furnace_engine
+  PUBLIC OpenMP::OpenMP_C m
+  PRIVATE PkgConfig::JANSSON PkgConfig::ASSIMP PkgConfig::OIIO PkgConfig::LIBCRYPTO)
+
+add_executable(furnace cli/main.c cli/cmd_render.c)
+target_link_libraries(furnace PRIVATE furnace_engine)
+target_include_directories(furnace PRIVATE cli)
+set_target_properties(furnace PROPERTIES LINKER_LANGUAGE CXX RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,40 @@
+/* fn_accel.h: ray-query accelerators behind one interface, chosen by name ("brute", "bvh-median",
+ * alias "bvh"). Lifecycle as in Embree: create, build (commit) over a primitive list, query,
+ * release. The primitive list must outlive the accelerator. Queries are thread-safe. */
+#ifndef FN_ACCEL_H
+#define FN_ACCEL_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "fn_context.h"
+#include "fn_geometry.h"
+
+typedef struct fn_accel fn_accel;
+
+typedef struct fn_accel_stats {
+    double build_seconds;
+    size_t memory_bytes;  /* the structure itself, not the primitives */
+    uint64_t nodes;       /* tree nodes (brute force: 0) */
+    uint64_t leaves;
+    uint32_t depth;       /* of the deepest leaf, root = 0 */
+    uint32_t max_leaf_prims;
+    /* (1 / A_root)(C_node sum A_inner + C_prim sum N_leaf A_leaf), C_node = 1, C_prim = 1 */
+    double sah_cost;
+} fn_accel_stats;
+
+/* Lists the registered names, NULL-terminated. */
+const char *const *fn_accel_names(void);
+
+fn_status fn_accel_create(fn_context *ctx, const char *name, fn_accel **out);
+fn_status fn_accel_build(fn_accel *accel, const fn_prims *prims);
+void fn_accel_release(fn_accel *accel); /* accepts NULL */
+
+const char *fn_accel_name(const fn_accel *accel);
+/* Closest hit in (ray->tmin, ray->tmax). */
+bool fn_accel_closest_hit(const fn_accel *accel, const fn_ray *ray, fn_hit *hit);
+/* Whether anything is hit in (ray->tmin, ray->tmax): for shadow rays. */
+bool fn_accel_any_hit(const fn_accel *accel, const fn_ray *ray);
+fn_bbox fn_accel_bounds(const fn_accel *accel);
+void fn_accel_get_stats(const fn_accel *accel, fn_accel_stats *stats);
+
+#endif

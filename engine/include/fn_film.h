@@ -1,0 +1,43 @@
+/* fn_film.h: the image being rendered. Per pixel and channel it keeps the sample count, the sum and
+ * the sum of squares in double, from which come the mean and the variance of the mean:
+ * var_mean = (Q - S^2 / n) / (n (n - 1)). Written as float EXR (RGB and variance.R/G/B) and
+ * optionally as an sRGB PNG for viewing; tone mapping happens only there. */
+#ifndef FN_FILM_H
+#define FN_FILM_H
+
+#include <stdint.h>
+#include "fn_context.h"
+#include "fn_vec.h"
+
+typedef struct fn_film fn_film;
+
+fn_status fn_film_create(fn_context *ctx, uint32_t width, uint32_t height, fn_film **out);
+void fn_film_release(fn_film *film); /* accepts NULL */
+
+uint32_t fn_film_width(const fn_film *film);
+uint32_t fn_film_height(const fn_film *film);
+void fn_film_add_sample(fn_film *film, uint32_t x, uint32_t y, fn_rgb value);
+
+/* Raw accumulators of pixel (x, y): sums[3], sums_sq[3] and the count. */
+const double *fn_film_sums(const fn_film *film, uint32_t x, uint32_t y);
+const double *fn_film_sums_sq(const fn_film *film, uint32_t x, uint32_t y);
+uint64_t fn_film_count(const fn_film *film, uint32_t x, uint32_t y);
+
+fn_rgb fn_film_mean(const fn_film *film, uint32_t x, uint32_t y);
+fn_rgb fn_film_variance_of_mean(const fn_film *film, uint32_t x, uint32_t y);
+/* The mean over all pixels of each channel. */
+void fn_film_image_mean(const fn_film *film, double mean[3]);
+
+/* Header entries written into the EXR. */
+typedef struct fn_image_attr {
+    const char *name;
+    const char *value;
+} fn_image_attr;
+
+/* Both writes go to a temporary file beside the target and are renamed into place, so a failed
+ * or interrupted write never leaves a partial file. */
+fn_status fn_film_write_exr(fn_context *ctx, const fn_film *film, const char *path,
+                            const fn_image_attr *attrs, size_t nattrs);
+fn_status fn_film_write_png(fn_context *ctx, const fn_film *film, const char *path);
+
+#endif

@@ -1,0 +1,108 @@
+/* The accelerator interface: lookup by name, timing of the build, and dispatch to the backend. */
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "accel_backend.h"
+
+struct fn_accel {
+    const fn_accel_backend *backend;
+    const char *name;
+    fn_context *ctx;
+    const fn_prims *prims;
+    void *impl;
+    fn_bbox bounds;
+    fn_accel_stats stats;
+    bool built;
+};
+
+typedef struct named_backend {
+    const char *name;
+    const fn_accel_backend *backend;
+} named_backend;
+
+/* "bvh" is the default tree; it names the best tree we have. */
+static const named_backend registry[] = {
+    {"brute", &fn_accel_brute},
+    {"bvh", &fn_accel_bvh_median},
+    {"bvh-median", &fn_accel_bvh_median},
+};
+
+static const char *const registry_names[] = {"brute", "bvh", "bvh-median", NULL};
+
+const char *const *fn_accel_names(void) { return registry_names; }
+
+fn_status fn_accel_create(fn_context *ctx, const char *name, fn_accel **out)
+{
+    *out = NULL;
+    for (size_t i = 0; i < sizeof registry / sizeof registry[0]; ++i) {
+        if (strcmp(name, registry[i].name) == 0) {
+            fn_accel *a = calloc(1, sizeof *a);
+            if (!a) {
+                return fn_fail(ctx, FN_ERROR_MEMORY, "out of memory creating accelerator '%s'", name);
+            }
+            a->backend = registry[i].backend;
+            a->name = registry[i].name;
+            a->ctx = ctx;
+            a->bounds = fn_bbox_empty();
+            *out = a;
+            return FN_OK;
+        }
+    }
+    return fn_fail(ctx, FN_ERROR_UNKNOWN_NAME, "unknown accelerator '%s' (known: brute, bvh, bvh-median)", name);
+}
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+fn_status fn_accel_build(fn_accel *a, const fn_prims *prims)
+{
+    if (a->built) {
+        a->backend->release(a->impl);
+        a->impl = NULL;
+        a->built = false;
+    }
+    memset(&a->stats, 0, sizeof a->stats);
+    a->prims = prims;
+    a->bounds = fn_bbox_empty();
+    uint32_t n = fn_prims_count(prims);
+    for (uint32_t i = 0; i < n; ++i) {
+        a->bounds = fn_bbox_union(a->bounds, fn_prims_bounds_of(prims, i));
+    }
+    double t0 = now_seconds();
+    fn_status st = a->backend->build(a->ctx, prims, &a->impl, &a->stats);
+    a->stats.build_seconds = now_seconds() - t0;
+    a->built = st == FN_OK;
+    return st;
+}
+
+void fn_accel_release(fn_accel *a)
+{
+    if (!a) {
+        return;
+    }
+    if (a->built) {
+        a->backend->release(a->impl);
+    }
+    free(a);
+}
+
+const char *fn_accel_name(const fn_accel *a) { return a->name; }
+
+bool fn_accel_closest_hit(const fn_accel *a, const fn_ray *ray, fn_hit *hit)
+{
+    return a->built && a->backend->closest_hit(a->impl, a->prims, ray, hit);
+}
+
+bool fn_accel_any_hit(const fn_accel *a, const fn_ray *ray)
+{
+    return a->built && a->backend->any_hit(a->impl, a->prims, ray);
+}
+
+fn_bbox fn_accel_bounds(const fn_accel *a) { return a->bounds; }
+
+void fn_accel_get_stats(const fn_accel *a, fn_accel_stats *stats) { *stats = a->stats; }

@@ -1,0 +1,205 @@
+/* Bounding volume hierarchy split at the median primitive (by centroid) on the longest axis of the
+ * centroid bounds, as in pbrt's "equal counts" split. Nodes live in one flat array in depth-first
+ * order: an inner node's first child follows it, the second is at `offset`. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "accel_backend.h"
+
+#define LEAF_MAX_PRIMS 4
+#define STACK_DEPTH 128
+
+typedef struct bvh_node {
+    fn_bbox box;
+    uint32_t offset; /* leaf: first index into prim_ids; inner: second child */
+    uint16_t count;  /* leaf: primitive count; inner: 0 */
+    uint16_t axis;   /* inner: the split axis, for front-to-back order */
+} bvh_node;
+
+typedef struct bvh {
+    bvh_node *nodes;
+    uint32_t nnodes;
+    uint32_t *prim_ids;
+} bvh;
+
+typedef struct builder {
+    bvh *tree;
+    fn_bbox *prim_box;
+    fn_vec3 *centroid;
+    fn_accel_stats *stats;
+    double inner_area, leaf_area; /* sums for the SAH cost */
+} builder;
+
+static float centroid_on(const builder *b, uint32_t prim, int axis) { return fn_vget(b->centroid[prim], axis); }
+
+/* Hoare-partition quickselect: afterwards ids[k] has the k-th smallest key and ids[lo..k) <= it. */
+static void select_kth(const builder *b, uint32_t *ids, uint32_t lo, uint32_t hi, uint32_t k, int axis)
+{
+    while (hi - lo > 1) {
+        /* The lower middle: Hoare's scheme needs a pivot that is not the last element. */
+        float pivot = centroid_on(b, ids[lo + (hi - lo - 1) / 2], axis);
+        uint32_t i = lo, j = hi - 1;
+        for (;;) {
+            while (centroid_on(b, ids[i], axis) < pivot) {
+                i++;
+            }
+            while (centroid_on(b, ids[j], axis) > pivot) {
+                j--;
+            }
+            if (i >= j) {
+                break;
+            }
+            uint32_t t = ids[i];
+            ids[i] = ids[j];
+            ids[j] = t;
+            i++;
+            j--;
+        }
+        /* ids[lo..j] <= pivot <= ids[j+1..hi) */
+        if (k <= j) {
+            hi = j + 1;
+        } else {
+            lo = j + 1;
+        }
+    }
+}
+
+static uint32_t build_node(builder *b, uint32_t first, uint32_t count, uint32_t depth)
+{
+    bvh *t = b->tree;
+    uint32_t index = t->nnodes++;
+    bvh_node *node = &t->nodes[index];
+    fn_bbox box = fn_bbox_empty(), cbox = fn_bbox_empty();
+    for (uint32_t i = first; i < first + count; ++i) {
+        box = fn_bbox_union(box, b->prim_box[t->prim_ids[i]]);
+        cbox = fn_bbox_add_point(cbox, b->centroid[t->prim_ids[i]]);
+    }
+    node->box = box;
+    int axis = fn_bbox_longest_axis(cbox);
+    /* All centroids equal: no split separates them, so they share a leaf. */
+    bool flat = !(fn_vget(cbox.hi, axis) > fn_vget(cbox.lo, axis));
+    if (count <= LEAF_MAX_PRIMS || flat || depth + 1 >= STACK_DEPTH || count > UINT16_MAX) {
+        if (count <= UINT16_MAX) {
+            node->offset = first;
+            node->count = (uint16_t)count;
+            node->axis = 0;
+            b->stats->leaves++;
+            b->leaf_area += (double)count * fn_bbox_area(box);
+            b->stats->depth = depth > b->stats->depth ? depth : b->stats->depth;
+            b->stats->max_leaf_prims = count > b->stats->max_leaf_prims ? count : b->stats->max_leaf_prims;
+            return index;
+        }
+    }
+    uint32_t half = count / 2;
+    select_kth(b, t->prim_ids, first, first + count, first + half, axis);
+    node->count = 0;
+    node->axis = (uint16_t)axis;
+    b->inner_area += fn_bbox_area(box);
+    build_node(b, first, half, depth + 1);
+    uint32_t second = build_node(b, first + half, count - half, depth + 1);
+    t->nodes[index].offset = second;
+    return index;
+}
+
+static void bvh_release(void *impl)
+{
+    bvh *t = impl;
+    if (t) {
+        free(t->nodes);
+        free(t->prim_ids);
+        free(t);
+    }
+}
+
+static fn_status bvh_build(fn_context *ctx, const fn_prims *prims, void **impl, fn_accel_stats *stats)
+{
+    uint32_t n = fn_prims_count(prims);
+    bvh *t = calloc(1, sizeof *t);
+    builder b = {t, NULL, NULL, stats, 0.0, 0.0};
+    if (t) {
+        /* A binary tree with leaves of at least one primitive has at most 2n - 1 nodes. */
+        t->nodes = malloc(((size_t)n * 2 + 1) * sizeof *t->nodes);
+        t->prim_ids = malloc(((size_t)n + 1) * sizeof *t->prim_ids);
+        b.prim_box = malloc(((size_t)n + 1) * sizeof *b.prim_box);
+        b.centroid = malloc(((size_t)n + 1) * sizeof *b.centroid);
+    }
+    if (!t || !t->nodes || !t->prim_ids || !b.prim_box || !b.centroid) {
+        bvh_release(t);
+        free(b.prim_box);
+        free(b.centroid);
+        return fn_fail(ctx, FN_ERROR_MEMORY, "out of memory building a BVH over %u primitives", n);
+    }
+    for (uint32_t i = 0; i < n; ++i) {
+        t->prim_ids[i] = i;
+        b.prim_box[i] = fn_prims_bounds_of(prims, i);
+        b.centroid[i] = fn_bbox_centre(b.prim_box[i]);
+    }
+    if (n > 0) {
+        build_node(&b, 0, n, 0);
+    }
+    free(b.prim_box);
+    free(b.centroid);
+    stats->nodes = t->nnodes;
+    stats->memory_bytes = (size_t)t->nnodes * sizeof(bvh_node) + (size_t)n * sizeof(uint32_t);
+    double root_area = n > 0 ? fn_bbox_area(t->nodes[0].box) : 0.0;
+    stats->sah_cost = root_area > 0.0 ? (b.inner_area + b.leaf_area) / root_area : (double)n;
+    *impl = t;
+    return FN_OK;
+}
+
+/* Walks the tree front to back. With any_hit it stops at the first hit. */
+static bool traverse(const bvh *t, const fn_prims *prims, const fn_ray *ray, fn_hit *hit, bool any_hit)
+{
+    if (t->nnodes == 0) {
+        return false;
+    }
+    fn_ray r = *ray;
+    fn_ray_inv inv = fn_ray_inverse(&r);
+    bool dir_neg[3] = {r.dir.x < 0.0f, r.dir.y < 0.0f, r.dir.z < 0.0f};
+    uint32_t stack[STACK_DEPTH];
+    uint32_t top = 0;
+    uint32_t node = 0;
+    bool found = false;
+    for (;;) {
+        const bvh_node *nd = &t->nodes[node];
+        if (fn_bbox_intersect(nd->box, &r, &inv, NULL, NULL)) {
+            if (nd->count > 0) {
+                for (uint32_t i = nd->offset; i < nd->offset + nd->count; ++i) {
+                    if (fn_prims_intersect(prims, t->prim_ids[i], &r, hit)) {
+                        if (any_hit) {
+                            return true;
+                        }
+                        r.tmax = hit->t;
+                        found = true;
+                    }
+                }
+            } else if (dir_neg[nd->axis]) {
+                stack[top++] = node + 1;
+                node = nd->offset;
+                continue;
+            } else {
+                stack[top++] = nd->offset;
+                node = node + 1;
+                continue;
+            }
+        }
+        if (top == 0) {
+            break;
+        }
+        node = stack[--top];
+    }
+    return found;
+}
+
+static bool bvh_closest(const void *impl, const fn_prims *prims, const fn_ray *ray, fn_hit *hit)
+{
+    return traverse(impl, prims, ray, hit, false);
+}
+
+static bool bvh_any(const void *impl, const fn_prims *prims, const fn_ray *ray)
+{
+    fn_hit hit;
+    return traverse(impl, prims, ray, &hit, true);
+}
+
+const fn_accel_backend fn_accel_bvh_median = {"bvh-median", bvh_build, bvh_closest, bvh_any, bvh_release};

@@ -1,0 +1,291 @@
+/* The film: per-pixel sample accumulators, and its EXR and PNG output. */
+#define _POSIX_C_SOURCE 200809L /* getpid */
+
+#include "fn_film.h"
+
+#include <assert.h>
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "image/oiio_bridge.h"
+
+#define FN_IMAGE_ERROR_MAX 512
+
+struct fn_film {
+    uint32_t width;
+    uint32_t height;
+    double *sums;    /* 3 per pixel, row-major, row 0 at the top */
+    double *sums_sq; /* 3 per pixel */
+    uint64_t *counts; /* 1 per pixel: every sample carries all three channels */
+};
+
+fn_status fn_film_create(fn_context *ctx, uint32_t width, uint32_t height, fn_film **out)
+{
+    *out = NULL;
+    if (width == 0 || height == 0) {
+        return fn_fail(ctx, FN_ERROR_INPUT, "film: size %ux%u must be positive", width, height);
+    }
+    /* OpenImageIO takes int dimensions. */
+    if (width > INT_MAX || height > INT_MAX) {
+        return fn_fail(ctx, FN_ERROR_INPUT, "film: size %ux%u is too large", width, height);
+    }
+    uint64_t npixels = (uint64_t)width * height; /* cannot overflow: both < 2^31 */
+    if (npixels > SIZE_MAX / (3 * sizeof(double))) {
+        return fn_fail(ctx, FN_ERROR_MEMORY, "film: %ux%u pixels do not fit in memory", width, height);
+    }
+    fn_film *film = calloc(1, sizeof *film);
+    if (!film) {
+        return fn_fail(ctx, FN_ERROR_MEMORY, "film: out of memory");
+    }
+    film->width = width;
+    film->height = height;
+    film->sums = calloc((size_t)npixels * 3, sizeof(double));
+    film->sums_sq = calloc((size_t)npixels * 3, sizeof(double));
+    film->counts = calloc((size_t)npixels, sizeof(uint64_t));
+    if (!film->sums || !film->sums_sq || !film->counts) {
+        fn_film_release(film);
+        return fn_fail(ctx, FN_ERROR_MEMORY, "film: out of memory for %ux%u pixels", width, height);
+    }
+    *out = film;
+    return FN_OK;
+}
+
+void fn_film_release(fn_film *film)
+{
+    if (!film) {
+        return;
+    }
+    free(film->sums);
+    free(film->sums_sq);
+    free(film->counts);
+    free(film);
+}
+
+uint32_t fn_film_width(const fn_film *film) { return film->width; }
+uint32_t fn_film_height(const fn_film *film) { return film->height; }
+
+static size_t pixel_index(const fn_film *film, uint32_t x, uint32_t y)
+{
+    assert(x < film->width && y < film->height);
+    return (size_t)y * film->width + x;
+}
+
+void fn_film_add_sample(fn_film *film, uint32_t x, uint32_t y, fn_rgb value)
+{
+    size_t i = pixel_index(film, x, y);
+    double v[3] = {value.r, value.g, value.b};
+    for (int c = 0; c < 3; c++) {
+        film->sums[3 * i + c] += v[c];
+        film->sums_sq[3 * i + c] += v[c] * v[c];
+    }
+    film->counts[i]++;
+}
+
+const double *fn_film_sums(const fn_film *film, uint32_t x, uint32_t y)
+{
+    return &film->sums[3 * pixel_index(film, x, y)];
+}
+
+const double *fn_film_sums_sq(const fn_film *film, uint32_t x, uint32_t y)
+{
+    return &film->sums_sq[3 * pixel_index(film, x, y)];
+}
+
+uint64_t fn_film_count(const fn_film *film, uint32_t x, uint32_t y)
+{
+    return film->counts[pixel_index(film, x, y)];
+}
+
+/* Mean of one pixel channel in double; 0 for a pixel without samples. */
+static double channel_mean(const fn_film *film, size_t i, int c)
+{
+    uint64_t n = film->counts[i];
+    return n == 0 ? 0.0 : film->sums[3 * i + c] / (double)n;
+}
+
+static double channel_variance_of_mean(const fn_film *film, size_t i, int c)
+{
+    uint64_t n = film->counts[i];
+    if (n < 2) {
+        return 0.0;
+    }
+    double dn = (double)n;
+    double s = film->sums[3 * i + c];
+    double var = (film->sums_sq[3 * i + c] - s * s / dn) / (dn * (dn - 1.0));
+    /* Cancellation can leave a tiny negative for (near-)constant samples. */
+    return var > 0.0 ? var : 0.0;
+}
+
+fn_rgb fn_film_mean(const fn_film *film, uint32_t x, uint32_t y)
+{
+    size_t i = pixel_index(film, x, y);
+    return fn_rgb3((float)channel_mean(film, i, 0), (float)channel_mean(film, i, 1),
+                   (float)channel_mean(film, i, 2));
+}
+
+fn_rgb fn_film_variance_of_mean(const fn_film *film, uint32_t x, uint32_t y)
+{
+    size_t i = pixel_index(film, x, y);
+    return fn_rgb3((float)channel_variance_of_mean(film, i, 0), (float)channel_variance_of_mean(film, i, 1),
+                   (float)channel_variance_of_mean(film, i, 2));
+}
+
+void fn_film_image_mean(const fn_film *film, double mean[3])
+{
+    size_t npixels = (size_t)film->width * film->height;
+    double sum[3] = {0.0, 0.0, 0.0};
+    for (size_t i = 0; i < npixels; i++) {
+        for (int c = 0; c < 3; c++) {
+            sum[c] += channel_mean(film, i, c);
+        }
+    }
+    for (int c = 0; c < 3; c++) {
+        mean[c] = sum[c] / (double)npixels;
+    }
+}
+
+/* "<dir>/.<base>.tmp-<pid>.<ext>": beside the target, so rename() stays within one file system,
+ * hidden, and unique per process. NULL if memory runs out. */
+static char *temp_path_for(const char *path, const char *ext)
+{
+    const char *slash = strrchr(path, '/');
+    size_t dirlen = slash ? (size_t)(slash - path) + 1 : 0;
+    const char *base = path + dirlen;
+    size_t len = strlen(path) + strlen(ext) + 32;
+    char *tmp = malloc(len);
+    if (!tmp) {
+        return NULL;
+    }
+    snprintf(tmp, len, "%.*s.%s.tmp-%ld.%s", (int)dirlen, path, base, (long)getpid(), ext);
+    return tmp;
+}
+
+/* Writes through a temporary file and renames it into place; on failure nothing is left. */
+static fn_status write_atomic(fn_context *ctx, const char *path, const char *format, const char *ext,
+                              int width, int height, int nchannels, const char *const *channel_names,
+                              const float *pixels, const char *const *attr_names,
+                              const char *const *attr_values, int nattrs)
+{
+    const char *slash = strrchr(path, '/');
+    if ((slash ? slash[1] : path[0]) == '\0') {
+        return fn_fail(ctx, FN_ERROR_IO, "cannot write '%s': not a file name", path);
+    }
+    char *tmp = temp_path_for(path, ext);
+    if (!tmp) {
+        return fn_fail(ctx, FN_ERROR_MEMORY, "cannot write '%s': out of memory", path);
+    }
+    char err[FN_IMAGE_ERROR_MAX] = "";
+    fn_status status = FN_OK;
+    if (fn_oiio_write(tmp, format, width, height, nchannels, channel_names, pixels, attr_names,
+                      attr_values, nattrs, err, sizeof err) != FN_OIIO_OK) {
+        status = fn_fail(ctx, FN_ERROR_IO, "cannot write '%s': %s", path, err);
+    } else if (rename(tmp, path) != 0) {
+        status = fn_fail(ctx, FN_ERROR_IO, "cannot write '%s': rename from '%s' failed: %s", path, tmp,
+                         strerror(errno));
+    }
+    if (status != FN_OK) {
+        remove(tmp); /* may not exist; nothing else to do if this fails */
+    }
+    free(tmp);
+    return status;
+}
+
+/* Interleaved float buffer of npixels * nchannels, or NULL (with an error set). */
+static float *alloc_pixels(fn_context *ctx, const fn_film *film, size_t nchannels, const char *path)
+{
+    size_t npixels = (size_t)film->width * film->height;
+    if (npixels > SIZE_MAX / (nchannels * sizeof(float))) {
+        fn_fail(ctx, FN_ERROR_MEMORY, "cannot write '%s': image too large", path);
+        return NULL;
+    }
+    float *pixels = malloc(npixels * nchannels * sizeof(float));
+    if (!pixels) {
+        fn_fail(ctx, FN_ERROR_MEMORY, "cannot write '%s': out of memory", path);
+    }
+    return pixels;
+}
+
+fn_status fn_film_write_exr(fn_context *ctx, const fn_film *film, const char *path,
+                            const fn_image_attr *attrs, size_t nattrs)
+{
+    static const char *const channels[6] = {"R", "G", "B", "variance.R", "variance.G", "variance.B"};
+    if (!path) {
+        return fn_fail(ctx, FN_ERROR_INPUT, "film: no output path");
+    }
+    if (nattrs > INT_MAX || (nattrs > 0 && !attrs)) {
+        return fn_fail(ctx, FN_ERROR_INPUT, "film: invalid attribute list for '%s'", path);
+    }
+    for (size_t a = 0; a < nattrs; a++) {
+        if (!attrs[a].name || !attrs[a].name[0] || !attrs[a].value) {
+            return fn_fail(ctx, FN_ERROR_INPUT, "film: attribute %zu for '%s' lacks a name or value", a, path);
+        }
+    }
+    float *pixels = alloc_pixels(ctx, film, 6, path);
+    const char **names = nattrs ? malloc(nattrs * sizeof *names) : NULL;
+    const char **values = nattrs ? malloc(nattrs * sizeof *values) : NULL;
+    if (!pixels || (nattrs && (!names || !values))) {
+        free(pixels);
+        free(names);
+        free(values);
+        return fn_fail(ctx, FN_ERROR_MEMORY, "cannot write '%s': out of memory", path);
+    }
+    for (size_t a = 0; a < nattrs; a++) {
+        names[a] = attrs[a].name;
+        values[a] = attrs[a].value;
+    }
+    size_t npixels = (size_t)film->width * film->height;
+    for (size_t i = 0; i < npixels; i++) {
+        for (int c = 0; c < 3; c++) {
+            pixels[6 * i + c] = (float)channel_mean(film, i, c);
+            pixels[6 * i + 3 + c] = (float)channel_variance_of_mean(film, i, c);
+        }
+    }
+    fn_status status = write_atomic(ctx, path, "openexr", "exr", (int)film->width, (int)film->height, 6,
+                                    channels, pixels, names, values, (int)nattrs);
+    free(pixels);
+    free(names);
+    free(values);
+    return status;
+}
+
+/* Linear to 8-bit sRGB: the IEC 61966-2-1 curve, clamped to [0, 1], rounded. Returns the code
+ * as a float k / 255 so the bridge's float-to-uint8 conversion reproduces k exactly. */
+static float to_srgb8(double linear)
+{
+    if (!(linear > 0.0)) {
+        return 0.0f; /* also NaN */
+    }
+    double v = linear <= 0.0031308 ? 12.92 * linear : 1.055 * pow(linear, 1.0 / 2.4) - 0.055;
+    v = v < 1.0 ? v : 1.0;
+    return (float)(floor(v * 255.0 + 0.5) / 255.0);
+}
+
+fn_status fn_film_write_png(fn_context *ctx, const fn_film *film, const char *path)
+{
+    static const char *const channels[3] = {"R", "G", "B"};
+    static const char *const attr_names[1] = {"oiio:ColorSpace"};
+    static const char *const attr_values[1] = {"sRGB"};
+    if (!path) {
+        return fn_fail(ctx, FN_ERROR_INPUT, "film: no output path");
+    }
+    float *pixels = alloc_pixels(ctx, film, 3, path);
+    if (!pixels) {
+        return fn_context_status(ctx);
+    }
+    size_t npixels = (size_t)film->width * film->height;
+    for (size_t i = 0; i < npixels; i++) {
+        for (int c = 0; c < 3; c++) {
+            pixels[3 * i + c] = to_srgb8(channel_mean(film, i, c));
+        }
+    }
+    fn_status status = write_atomic(ctx, path, "png", "png", (int)film->width, (int)film->height, 3,
+                                    channels, pixels, attr_names, attr_values, 1);
+    free(pixels);
+    return status;
+}

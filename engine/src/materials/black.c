@@ -1,0 +1,22 @@
+/* The black body of a pure emitter: it reflects nothing. */
+#include "material_model.h"
+
+static fn_rgb black_eval(const fn_material *m, fn_vec3 n, fn_vec3 wo, fn_vec3 wi)
+{
+    (void)m, (void)n, (void)wo, (void)wi;
+    return fn_rgb3(0.0f, 0.0f, 0.0f);
+}
+
+static float black_pdf(const fn_material *m, fn_vec3 n, fn_vec3 wo, fn_vec3 wi)
+{
+    (void)m, (void)n, (void)wo, (void)wi;
+    return 0.0f;
+}
+
+static bool black_sample(const fn_material *m, fn_vec3 n, fn_vec3 wo, float u1, float u2, fn_bsdf_sample *s)
+{
+    (void)m, (void)n, (void)wo, (void)u1, (void)u2, (void)s;
+    return false;
+}
+
+const fn_bsdf_model fn_model_black = {"emission", black_eval, black_pdf, black_sample};

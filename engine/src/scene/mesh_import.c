@@ -1,0 +1,77 @@
+/* Mesh import through Assimp's C API. */
+#include <assimp/cimport.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <errno.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "mesh_import.h"
+#include "scene_impl.h"
+
+static fn_vec3 to_vec3(struct aiVector3D v) { return fn_v3(v.x, v.y, v.z); }
+
+fn_status fn_mesh_import(fn_scene *scene, const char *path, const char *label, uint32_t material)
+{
+    fn_context *ctx = scene->ctx;
+    /* Assimp's own message for a missing file is vague; ask the system first. */
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        return fn_fail(ctx, FN_ERROR_IO, "%s: cannot open mesh '%s': %s", label, path, strerror(errno));
+    }
+    fclose(f);
+
+    /* No aiProcess_FindDegenerates or validation fix-ups: we check and count ourselves.
+     * PreTransformVertices applies node transforms, so every mesh lands in scene space. */
+    const struct aiScene *ai = aiImportFile(path, aiProcess_Triangulate | aiProcess_PreTransformVertices);
+    if (!ai) {
+        return fn_fail(ctx, FN_ERROR_INPUT, "%s: cannot read mesh '%s': %s", label, path, aiGetErrorString());
+    }
+    uint64_t kept = 0, degenerate = 0;
+    fn_status status = FN_OK;
+    for (unsigned mi = 0; mi < ai->mNumMeshes && status == FN_OK; ++mi) {
+        const struct aiMesh *mesh = ai->mMeshes[mi];
+        for (unsigned vi = 0; vi < mesh->mNumVertices; ++vi) {
+            if (!fn_vec3_is_finite(to_vec3(mesh->mVertices[vi]))) {
+                status = fn_fail(ctx, FN_ERROR_INPUT, "%s: mesh '%s': vertex %u of mesh %u is not finite (%g, %g, %g)",
+                                 label, path, vi, mi, (double)mesh->mVertices[vi].x, (double)mesh->mVertices[vi].y,
+                                 (double)mesh->mVertices[vi].z);
+                break;
+            }
+        }
+        for (unsigned fi = 0; fi < mesh->mNumFaces && status == FN_OK; ++fi) {
+            const struct aiFace *face = &mesh->mFaces[fi];
+            if (face->mNumIndices != 3) {
+                continue; /* points and lines: nothing to render */
+            }
+            if (face->mIndices[0] >= mesh->mNumVertices || face->mIndices[1] >= mesh->mNumVertices ||
+                face->mIndices[2] >= mesh->mNumVertices) {
+                status = fn_fail(ctx, FN_ERROR_INPUT, "%s: mesh '%s': face %u refers to a missing vertex", label,
+                                 path, fi);
+                break;
+            }
+            fn_triangle tri = {to_vec3(mesh->mVertices[face->mIndices[0]]),
+                               to_vec3(mesh->mVertices[face->mIndices[1]]),
+                               to_vec3(mesh->mVertices[face->mIndices[2]])};
+            if (!(fn_triangle_area(&tri) > 0.0f)) {
+                degenerate++;
+                continue;
+            }
+            status = fn_scene_add_triangle(scene, &tri, material);
+            kept++;
+        }
+    }
+    aiReleaseImport(ai);
+    if (status != FN_OK) {
+        return status;
+    }
+    if (degenerate > 0) {
+        fn_warn(ctx, "%s: mesh '%s': dropped %llu degenerate (zero-area) triangles of %llu", label, path,
+                (unsigned long long)degenerate, (unsigned long long)(degenerate + kept));
+    }
+    if (kept == 0) {
+        return fn_fail(ctx, FN_ERROR_INPUT, "%s: mesh '%s' has no triangles%s", label, path,
+                       degenerate ? " (all were degenerate)" : "");
+    }
+    return FN_OK;
+}

@@ -1,0 +1,525 @@
+/* The JSON scene loader (format 1, docs/scene-format.md). Every error names the file and the line
+ * and column (for malformed JSON) or the field path (for everything else). */
+#include <errno.h>
+#include <jansson.h>
+#include <libgen.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "file_hash.h"
+#include "mesh_import.h"
+#include "scene_impl.h"
+
+#define FN_SCENE_FORMAT 1
+#define FN_SCENE_MAX_BYTES (256u << 20)
+
+typedef struct loader {
+    fn_context *ctx;
+    fn_scene *scene;
+    const char *file;
+    char dir[4096];
+    json_t *material_names; /* name -> material id */
+} loader;
+
+static fn_status bad(loader *ld, const char *field, const char *fmt, const char *detail)
+{
+    return fn_fail(ld->ctx, FN_ERROR_INPUT, "%s: %s: %s%s", ld->file, field, fmt, detail ? detail : "");
+}
+
+/* Fails on any key of obj not in the NULL-terminated list. */
+static fn_status check_keys(loader *ld, json_t *obj, const char *field, const char *const *allowed)
+{
+    const char *key;
+    json_t *value;
+    json_object_foreach(obj, key, value) {
+        bool known = false;
+        for (const char *const *a = allowed; *a; ++a) {
+            known = known || strcmp(key, *a) == 0;
+        }
+        if (!known) {
+            char buf[512];
+            snprintf(buf, sizeof buf, "%s.%s", field, key);
+            return bad(ld, buf, "unknown key", NULL);
+        }
+    }
+    return FN_OK;
+}
+
+static fn_status get_object(loader *ld, json_t *parent, const char *key, const char *field, bool required,
+                            json_t **out)
+{
+    *out = json_object_get(parent, key);
+    if (!*out) {
+        return required ? bad(ld, field, "missing", NULL) : FN_OK;
+    }
+    return json_is_object(*out) ? FN_OK : bad(ld, field, "expected an object", NULL);
+}
+
+static fn_status get_number(loader *ld, json_t *obj, const char *key, const char *field, bool required,
+                            double *out)
+{
+    json_t *v = json_object_get(obj, key);
+    if (!v) {
+        return required ? bad(ld, field, "missing", NULL) : FN_OK;
+    }
+    if (!json_is_number(v)) {
+        return bad(ld, field, "expected a number", NULL);
+    }
+    double d = json_number_value(v);
+    if (!isfinite(d) || fabs(d) > 3.0e38) {
+        return bad(ld, field, "number is not a finite single-precision value", NULL);
+    }
+    *out = d;
+    return FN_OK;
+}
+
+/* A positive integer no larger than max. */
+static fn_status get_count(loader *ld, json_t *obj, const char *key, const char *field, bool required,
+                           uint64_t min, uint64_t max, uint64_t *out)
+{
+    json_t *v = json_object_get(obj, key);
+    if (!v) {
+        return required ? bad(ld, field, "missing", NULL) : FN_OK;
+    }
+    if (!json_is_integer(v)) {
+        return bad(ld, field, "expected an integer", NULL);
+    }
+    json_int_t i = json_integer_value(v);
+    if (i < 0 || (uint64_t)i < min || (uint64_t)i > max) {
+        char buf[128];
+        snprintf(buf, sizeof buf, "%lld is outside [%llu, %llu]", (long long)i, (unsigned long long)min,
+                 (unsigned long long)max);
+        return bad(ld, field, buf, NULL);
+    }
+    *out = (uint64_t)i;
+    return FN_OK;
+}
+
+static fn_status get_bool(loader *ld, json_t *obj, const char *key, const char *field, bool *out)
+{
+    json_t *v = json_object_get(obj, key);
+    if (!v) {
+        return FN_OK;
+    }
+    if (!json_is_boolean(v)) {
+        return bad(ld, field, "expected true or false", NULL);
+    }
+    *out = json_is_true(v);
+    return FN_OK;
+}
+
+static fn_status get_string(loader *ld, json_t *obj, const char *key, const char *field, bool required,
+                            const char **out)
+{
+    json_t *v = json_object_get(obj, key);
+    if (!v) {
+        return required ? bad(ld, field, "missing", NULL) : FN_OK;
+    }
+    if (!json_is_string(v)) {
+        return bad(ld, field, "expected a string", NULL);
+    }
+    *out = json_string_value(v);
+    return FN_OK;
+}
+
+static fn_status parse_triple(loader *ld, json_t *v, const char *field, float out[3])
+{
+    if (!v) {
+        return bad(ld, field, "missing", NULL);
+    }
+    if (!json_is_array(v) || json_array_size(v) != 3) {
+        return bad(ld, field, "expected an array of 3 numbers", NULL);
+    }
+    for (size_t i = 0; i < 3; ++i) {
+        json_t *e = json_array_get(v, i);
+        if (!json_is_number(e)) {
+            return bad(ld, field, "expected an array of 3 numbers", NULL);
+        }
+        double d = json_number_value(e);
+        if (!isfinite(d) || fabs(d) > 3.0e38) {
+            return bad(ld, field, "number is not a finite single-precision value", NULL);
+        }
+        out[i] = (float)d;
+    }
+    return FN_OK;
+}
+
+static fn_status get_vec3(loader *ld, json_t *obj, const char *key, const char *field, fn_vec3 *out)
+{
+    float t[3];
+    fn_status st = parse_triple(ld, json_object_get(obj, key), field, t);
+    if (st == FN_OK) {
+        *out = fn_v3(t[0], t[1], t[2]);
+    }
+    return st;
+}
+
+static fn_status get_rgb(loader *ld, json_t *obj, const char *key, const char *field, bool required, fn_rgb *out)
+{
+    json_t *v = json_object_get(obj, key);
+    if (!v && !required) {
+        return FN_OK;
+    }
+    float t[3];
+    fn_status st = parse_triple(ld, v, field, t);
+    if (st == FN_OK) {
+        *out = fn_rgb3(t[0], t[1], t[2]);
+    }
+    return st;
+}
+
+static fn_status parse_camera(loader *ld, json_t *root)
+{
+    static const char *const keys[] = {"eye", "target", "up", "fov", "width", "height", NULL};
+    json_t *cam;
+    fn_status st = get_object(ld, root, "camera", "camera", true, &cam);
+    if (st == FN_OK) st = check_keys(ld, cam, "camera", keys);
+    fn_vec3 eye, target, up = fn_v3(0.0f, 1.0f, 0.0f);
+    double fov = 0.0;
+    uint64_t width = 256, height = 256;
+    if (st == FN_OK) st = get_vec3(ld, cam, "eye", "camera.eye", &eye);
+    if (st == FN_OK) st = get_vec3(ld, cam, "target", "camera.target", &target);
+    if (st == FN_OK && json_object_get(cam, "up")) st = get_vec3(ld, cam, "up", "camera.up", &up);
+    if (st == FN_OK) st = get_number(ld, cam, "fov", "camera.fov", true, &fov);
+    if (st == FN_OK) st = get_count(ld, cam, "width", "camera.width", false, 1, 65536, &width);
+    if (st == FN_OK) st = get_count(ld, cam, "height", "camera.height", false, 1, 65536, &height);
+    if (st != FN_OK) {
+        return st;
+    }
+    fn_camera c;
+    if (fn_camera_init(ld->ctx, &c, eye, target, up, (float)fov, (uint32_t)width, (uint32_t)height) != FN_OK) {
+        char msg[1024];
+        snprintf(msg, sizeof msg, "%s", fn_context_error(ld->ctx));
+        return fn_fail(ld->ctx, FN_ERROR_INPUT, "%s: %s", ld->file, msg);
+    }
+    fn_scene_set_camera(ld->scene, &c);
+    return FN_OK;
+}
+
+static fn_status parse_material(loader *ld, const char *name, json_t *m)
+{
+    char field[512];
+    snprintf(field, sizeof field, "materials.%s", name);
+    if (!json_is_object(m)) {
+        return bad(ld, field, "expected an object", NULL);
+    }
+    const char *type = NULL;
+    char sub[600];
+    snprintf(sub, sizeof sub, "%s.type", field);
+    fn_status st = get_string(ld, m, "type", sub, true, &type);
+    if (st != FN_OK) {
+        return st;
+    }
+    fn_material_desc desc = {type, fn_rgb3(0, 0, 0), fn_rgb3(0, 0, 0), false};
+    if (strcmp(type, "diffuse") == 0) {
+        static const char *const keys[] = {"type", "albedo", "emission", "two_sided", NULL};
+        st = check_keys(ld, m, field, keys);
+        snprintf(sub, sizeof sub, "%s.albedo", field);
+        if (st == FN_OK) st = get_rgb(ld, m, "albedo", sub, true, &desc.albedo);
+        snprintf(sub, sizeof sub, "%s.emission", field);
+        if (st == FN_OK) st = get_rgb(ld, m, "emission", sub, false, &desc.emission);
+    } else if (strcmp(type, "emission") == 0) {
+        static const char *const keys[] = {"type", "radiance", "two_sided", NULL};
+        st = check_keys(ld, m, field, keys);
+        snprintf(sub, sizeof sub, "%s.radiance", field);
+        if (st == FN_OK) st = get_rgb(ld, m, "radiance", sub, true, &desc.emission);
+    } else {
+        return bad(ld, sub, "unknown material type (known: diffuse, emission): ", type);
+    }
+    snprintf(sub, sizeof sub, "%s.two_sided", field);
+    if (st == FN_OK) st = get_bool(ld, m, "two_sided", sub, &desc.two_sided_emission);
+    if (st != FN_OK) {
+        return st;
+    }
+    fn_material *mat;
+    if (fn_material_create(ld->ctx, &desc, &mat) != FN_OK) {
+        char msg[1024];
+        snprintf(msg, sizeof msg, "%s", fn_context_error(ld->ctx));
+        return fn_fail(ld->ctx, FN_ERROR_INPUT, "%s: %s: %s", ld->file, field, msg);
+    }
+    uint32_t id;
+    st = fn_scene_add_material(ld->scene, mat, &id);
+    if (st == FN_OK && json_object_set_new(ld->material_names, name, json_integer(id)) != 0) {
+        st = fn_fail(ld->ctx, FN_ERROR_MEMORY, "out of memory");
+    }
+    return st;
+}
+
+static fn_status parse_materials(loader *ld, json_t *root)
+{
+    json_t *mats;
+    fn_status st = get_object(ld, root, "materials", "materials", true, &mats);
+    const char *name;
+    json_t *m;
+    json_object_foreach(mats, name, m) {
+        if (st == FN_OK) {
+            st = parse_material(ld, name, m);
+        }
+    }
+    return st;
+}
+
+static fn_status add_triangle_checked(loader *ld, const char *field, fn_vec3 a, fn_vec3 b, fn_vec3 c,
+                                      uint32_t mat)
+{
+    fn_triangle tri = {a, b, c};
+    if (!(fn_triangle_area(&tri) > 0.0f)) {
+        return bad(ld, field, "degenerate (zero-area) triangle", NULL);
+    }
+    return fn_scene_add_triangle(ld->scene, &tri, mat);
+}
+
+static fn_status parse_polygon(loader *ld, json_t *shape, const char *field, size_t nverts, uint32_t mat)
+{
+    char sub[600];
+    snprintf(sub, sizeof sub, "%s.vertices", field);
+    json_t *v = json_object_get(shape, "vertices");
+    if (!v) {
+        return bad(ld, sub, "missing", NULL);
+    }
+    if (!json_is_array(v) || json_array_size(v) != nverts) {
+        return bad(ld, sub, nverts == 3 ? "expected an array of 3 points" : "expected an array of 4 points", NULL);
+    }
+    fn_vec3 p[4];
+    for (size_t i = 0; i < nverts; ++i) {
+        char el[640];
+        snprintf(el, sizeof el, "%s[%zu]", sub, i);
+        float t[3];
+        fn_status st = parse_triple(ld, json_array_get(v, i), el, t);
+        if (st != FN_OK) {
+            return st;
+        }
+        p[i] = fn_v3(t[0], t[1], t[2]);
+    }
+    fn_status st = add_triangle_checked(ld, field, p[0], p[1], p[2], mat);
+    if (st == FN_OK && nverts == 4) {
+        /* The quad v0 v1 v2 v3 splits along v0-v2; both halves keep its winding. */
+        st = add_triangle_checked(ld, field, p[0], p[2], p[3], mat);
+    }
+    return st;
+}
+
+static fn_status parse_shape(loader *ld, size_t index, json_t *shape)
+{
+    char field[64], sub[600];
+    snprintf(field, sizeof field, "shapes[%zu]", index);
+    if (!json_is_object(shape)) {
+        return bad(ld, field, "expected an object", NULL);
+    }
+    const char *type = NULL, *matname = NULL;
+    snprintf(sub, sizeof sub, "%s.type", field);
+    fn_status st = get_string(ld, shape, "type", sub, true, &type);
+    snprintf(sub, sizeof sub, "%s.material", field);
+    if (st == FN_OK) st = get_string(ld, shape, "material", sub, true, &matname);
+    if (st != FN_OK) {
+        return st;
+    }
+    json_t *id = json_object_get(ld->material_names, matname);
+    if (!id) {
+        return bad(ld, sub, "no material of that name: ", matname);
+    }
+    uint32_t mat = (uint32_t)json_integer_value(id);
+    if (strcmp(type, "triangle") == 0 || strcmp(type, "quad") == 0) {
+        static const char *const keys[] = {"type", "material", "vertices", "name", NULL};
+        st = check_keys(ld, shape, field, keys);
+        return st == FN_OK ? parse_polygon(ld, shape, field, type[0] == 't' ? 3 : 4, mat) : st;
+    }
+    if (strcmp(type, "sphere") == 0) {
+        static const char *const keys[] = {"type", "material", "centre", "radius", "name", NULL};
+        st = check_keys(ld, shape, field, keys);
+        fn_sphere s;
+        double r = 0.0;
+        snprintf(sub, sizeof sub, "%s.centre", field);
+        if (st == FN_OK) st = get_vec3(ld, shape, "centre", sub, &s.centre);
+        snprintf(sub, sizeof sub, "%s.radius", field);
+        if (st == FN_OK) st = get_number(ld, shape, "radius", sub, true, &r);
+        if (st == FN_OK && !(r > 0.0)) st = bad(ld, sub, "radius must be positive", NULL);
+        if (st != FN_OK) {
+            return st;
+        }
+        s.radius = (float)r;
+        return fn_scene_add_sphere(ld->scene, &s, mat);
+    }
+    if (strcmp(type, "mesh") == 0) {
+        static const char *const keys[] = {"type", "material", "file", "name", NULL};
+        st = check_keys(ld, shape, field, keys);
+        const char *file = NULL;
+        snprintf(sub, sizeof sub, "%s.file", field);
+        if (st == FN_OK) st = get_string(ld, shape, "file", sub, true, &file);
+        if (st != FN_OK) {
+            return st;
+        }
+        char path[8192];
+        if (file[0] == '/') {
+            snprintf(path, sizeof path, "%s", file);
+        } else {
+            snprintf(path, sizeof path, "%s/%s", ld->dir, file);
+        }
+        char label[4200];
+        snprintf(label, sizeof label, "%s: %s", ld->file, sub);
+        return fn_mesh_import(ld->scene, path, label, mat);
+    }
+    snprintf(sub, sizeof sub, "%s.type", field);
+    return bad(ld, sub, "unknown shape type (known: mesh, triangle, quad, sphere): ", type);
+}
+
+static fn_status parse_shapes(loader *ld, json_t *root)
+{
+    json_t *shapes = json_object_get(root, "shapes");
+    if (!shapes) {
+        return bad(ld, "shapes", "missing", NULL);
+    }
+    if (!json_is_array(shapes)) {
+        return bad(ld, "shapes", "expected an array", NULL);
+    }
+    for (size_t i = 0; i < json_array_size(shapes); ++i) {
+        fn_status st = parse_shape(ld, i, json_array_get(shapes, i));
+        if (st != FN_OK) {
+            return st;
+        }
+    }
+    return FN_OK;
+}
+
+static fn_status copy_name(loader *ld, json_t *obj, const char *key, const char *field, char *dst, size_t cap)
+{
+    const char *s = NULL;
+    fn_status st = get_string(ld, obj, key, field, false, &s);
+    if (st == FN_OK && s) {
+        if (strlen(s) >= cap) {
+            return bad(ld, field, "name too long: ", s);
+        }
+        strcpy(dst, s);
+    }
+    return st;
+}
+
+static fn_status parse_render(loader *ld, json_t *root)
+{
+    static const char *const keys[] = {"spp", "max_depth", "seed", "integrator", "accelerator", NULL};
+    json_t *r;
+    fn_status st = get_object(ld, root, "render", "render", false, &r);
+    if (st != FN_OK || !r) {
+        return st;
+    }
+    fn_scene_settings *s = fn_scene_settings_of(ld->scene);
+    uint64_t spp = s->spp, depth = s->max_depth, seed = s->seed;
+    st = check_keys(ld, r, "render", keys);
+    if (st == FN_OK) st = get_count(ld, r, "spp", "render.spp", false, 1, UINT32_MAX, &spp);
+    if (st == FN_OK) st = get_count(ld, r, "max_depth", "render.max_depth", false, 0, 100000, &depth);
+    if (st == FN_OK) st = get_count(ld, r, "seed", "render.seed", false, 0, INT64_MAX, &seed);
+    if (st == FN_OK) st = copy_name(ld, r, "integrator", "render.integrator", s->integrator, sizeof s->integrator);
+    if (st == FN_OK)
+        st = copy_name(ld, r, "accelerator", "render.accelerator", s->accelerator, sizeof s->accelerator);
+    s->spp = (uint32_t)spp;
+    s->max_depth = (uint32_t)depth;
+    s->seed = seed;
+    return st;
+}
+
+static fn_status parse_root(loader *ld, json_t *root)
+{
+    static const char *const keys[] = {"format", "description", "camera", "materials", "shapes", "render", NULL};
+    if (!json_is_object(root)) {
+        return bad(ld, "(top level)", "expected an object", NULL);
+    }
+    fn_status st = check_keys(ld, root, "(top level)", keys);
+    uint64_t format = 0;
+    if (st == FN_OK) st = get_count(ld, root, "format", "format", true, 0, UINT32_MAX, &format);
+    if (st == FN_OK && format != FN_SCENE_FORMAT) {
+        return fn_fail(ld->ctx, FN_ERROR_INPUT, "%s: format: version %llu is not supported (this furnace reads %d)",
+                       ld->file, (unsigned long long)format, FN_SCENE_FORMAT);
+    }
+    if (st == FN_OK) st = parse_camera(ld, root);
+    if (st == FN_OK) st = parse_materials(ld, root);
+    if (st == FN_OK) st = parse_shapes(ld, root);
+    if (st == FN_OK) st = parse_render(ld, root);
+    return st;
+}
+
+/* Reads a whole file; *size excludes the terminating NUL that is appended. */
+static fn_status read_file(fn_context *ctx, const char *path, char **data, size_t *size)
+{
+    *data = NULL;
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        return fn_fail(ctx, FN_ERROR_IO, "%s: cannot open scene: %s", path, strerror(errno));
+    }
+    char *buf = NULL;
+    size_t len = 0, cap = 0;
+    fn_status st = FN_OK;
+    for (;;) {
+        if (len + 65536 + 1 > cap) {
+            cap = cap ? cap * 2 : 131072;
+            char *p = cap > FN_SCENE_MAX_BYTES ? NULL : realloc(buf, cap);
+            if (!p) {
+                st = fn_fail(ctx, FN_ERROR_INPUT, "%s: scene file is larger than %u MiB", path,
+                             FN_SCENE_MAX_BYTES >> 20);
+                break;
+            }
+            buf = p;
+        }
+        size_t got = fread(buf + len, 1, 65536, f);
+        len += got;
+        if (got < 65536) {
+            if (ferror(f)) {
+                st = fn_fail(ctx, FN_ERROR_IO, "%s: cannot read scene: %s", path, strerror(errno));
+            }
+            break;
+        }
+    }
+    fclose(f);
+    if (st != FN_OK) {
+        free(buf);
+        return st;
+    }
+    buf[len] = '\0';
+    *data = buf;
+    *size = len;
+    return FN_OK;
+}
+
+fn_status fn_scene_load(fn_context *ctx, const char *path, fn_scene **out)
+{
+    *out = NULL;
+    char *text = NULL;
+    size_t size = 0;
+    fn_status st = read_file(ctx, path, &text, &size);
+    if (st != FN_OK) {
+        return st;
+    }
+    char hash[65];
+    if (!fn_sha256_hex(text, size, hash)) {
+        free(text);
+        return fn_fail(ctx, FN_ERROR_INTERNAL, "%s: cannot hash the scene file", path);
+    }
+    json_error_t jerr;
+    json_t *root = json_loadb(text, size, JSON_REJECT_DUPLICATES, &jerr);
+    free(text);
+    if (!root) {
+        return fn_fail(ctx, FN_ERROR_INPUT, "%s:%d:%d: malformed JSON: %s", path, jerr.line, jerr.column, jerr.text);
+    }
+    loader ld = {ctx, NULL, path, "", json_object()};
+    char *copy = strdup(path);
+    if (!ld.material_names || !copy) {
+        free(copy);
+        json_decref(ld.material_names);
+        json_decref(root);
+        return fn_fail(ctx, FN_ERROR_MEMORY, "out of memory");
+    }
+    snprintf(ld.dir, sizeof ld.dir, "%s", dirname(copy));
+    free(copy);
+    st = fn_scene_create(ctx, &ld.scene);
+    if (st == FN_OK) st = fn_scene_set_source(ld.scene, path, hash);
+    if (st == FN_OK) st = parse_root(&ld, root);
+    if (st == FN_OK) st = fn_scene_commit(ld.scene);
+    json_decref(ld.material_names);
+    json_decref(root);
+    if (st != FN_OK) {
+        fn_scene_release(ld.scene);
+        return st;
+    }
+    *out = ld.scene;
+    return FN_OK;
+}

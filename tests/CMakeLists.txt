@@ -1,0 +1,31 @@
+pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+
+# A cmocka unit test: tests/unit/NAME.c, run by ctest with the label "unit".
+function(furnace_unit_test name)
+  add_executable(${name} unit/${name}.c)
+  target_link_libraries(${name} PRIVATE furnace_engine PkgConfig::CMOCKA)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+  set_target_properties(${name} PROPERTIES LINKER_LANGUAGE CXX)
+  target_compile_definitions(${name} PRIVATE
+    FN_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    FN_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+    FN_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS unit)
+endfunction()
+
+furnace_unit_test(test_math)
+furnace_unit_test(test_intersect)
+furnace_unit_test(test_camera)
+furnace_unit_test(test_film)
+furnace_unit_test(test_scene_errors)
+furnace_unit_test(test_accel)
+furnace_unit_test(test_render)
+furnace_unit_test(test_furnace)
+
+# Command-line behaviour: exit codes, messages, no partial output.
+add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_errors.sh
+         $<TARGET_FILE:furnace> ${CMAKE_CURRENT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/cli_errors)
+add_test(NAME cli_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_render.sh
+         $<TARGET_FILE:furnace> ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/cli_render)
+set_tests_properties(cli_errors cli_render PROPERTIES LABELS cli)

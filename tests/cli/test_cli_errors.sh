@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# Every kind of bad input ends with exit code 1, a message naming the file and the line, field or
+# value, and no output file. Usage errors end with exit code 2.
+# usage: test_cli_errors.sh FURNACE DATA_DIR WORK_DIR
+set -u
+furnace=$1 data=$2 work=$3
+rm -rf "$work" && mkdir -p "$work"
+failures=0 passed=0
+
+# expect CODE REGEX ARGS...: runs furnace ARGS, checks the exit code, that stderr matches REGEX
+# (extended, case-sensitive) and that no output was left in the work directory.
+expect() {
+    local code=$1 regex=$2
+    shift 2
+    local err
+    err=$("$furnace" "$@" 2>&1 >/dev/null)
+    local got=$?
+    local left
+    left=$(ls -A "$work")
+    if [[ $got -ne $code ]] || ! grep -Eq -- "$regex" <<<"$err" || [[ -n $left ]]; then
+        echo "FAIL: furnace $*"
+        echo "  exit $got (want $code); output left: '${left}'"
+        echo "  stderr: $err"
+        echo "  wanted: /$regex/"
+        failures=$((failures + 1))
+        rm -rf "${work:?}"/* "$work"/.[!.]* 2>/dev/null
+    else
+        passed=$((passed + 1))
+    fi
+}
+
+out=(-o "$work/out.exr" --png "$work/out.png" --quiet)
+d=$data
+expect 1 "bad-malformed.json:6:9: malformed JSON" render "$d/bad-malformed.json" "${out[@]}"
+expect 1 "bad-wrong-type.json: camera.fov: expected a number" render "$d/bad-wrong-type.json" "${out[@]}"
+expect 1 "bad-unknown-key.json: shapes\[0\]\.colour: unknown key" render "$d/bad-unknown-key.json" "${out[@]}"
+expect 1 "bad-missing-mesh.json: shapes\[0\]\.file: cannot open mesh '.*does-not-exist.obj': No such file" \
+    render "$d/bad-missing-mesh.json" "${out[@]}"
+expect 1 "bad-unreadable-mesh.json: shapes\[0\]\.file: cannot read mesh '.*garbage.ply'" \
+    render "$d/bad-unreadable-mesh.json" "${out[@]}"
+expect 1 "bad-mesh-no-triangles.json: shapes\[0\]\.file: mesh '.*lines-only.obj' has no triangles" \
+    render "$d/bad-mesh-no-triangles.json" "${out[@]}"
+expect 1 "bad-mesh-nan.json: shapes\[0\]\.file: mesh '.*nan-vertex.obj': vertex 0 of mesh 0 is not finite" \
+    render "$d/bad-mesh-nan.json" "${out[@]}"
+expect 1 "bad-mesh-inf.json: shapes\[0\]\.file: mesh '.*inf-vertex.ply': vertex 1 of mesh 0 is not finite" \
+    render "$d/bad-mesh-inf.json" "${out[@]}"
+expect 1 "bad-json-overflow.json:1:[0-9]+: malformed JSON: real number overflow" \
+    render "$d/bad-json-overflow.json" "${out[@]}"
+expect 1 "bad-camera-eye-target.json: camera: eye and target are the same point" \
+    render "$d/bad-camera-eye-target.json" "${out[@]}"
+expect 1 "bad-camera-up-parallel.json: camera: up is parallel to the view direction" \
+    render "$d/bad-camera-up-parallel.json" "${out[@]}"
+expect 1 "bad-spp-zero.json: render.spp: 0 is outside \[1, " render "$d/bad-spp-zero.json" "${out[@]}"
+expect 1 "bad-spp-negative.json: render.spp: -4 is outside \[1, " render "$d/bad-spp-negative.json" "${out[@]}"
+expect 1 "bad-size-zero.json: camera.width: 0 is outside \[1, 65536\]" render "$d/bad-size-zero.json" "${out[@]}"
+expect 1 "bad-size-negative.json: camera.height: -8 is outside \[1, 65536\]" \
+    render "$d/bad-size-negative.json" "${out[@]}"
+expect 1 "unknown accelerator 'octree'" render "$d/bad-unknown-accel.json" "${out[@]}"
+expect 1 "unknown integrator 'photon-map'" render "$d/bad-unknown-integrator.json" "${out[@]}"
+expect 1 "bad-unknown-material.json: shapes\[0\]\.material: no material of that name: gold" \
+    render "$d/bad-unknown-material.json" "${out[@]}"
+expect 1 "bad-format-version.json: format: version 7 is not supported" render "$d/bad-format-version.json" "${out[@]}"
+expect 1 "bad-albedo-range.json: materials.white: albedo \(0.5, 1.5, 0.5\) must lie in \[0, 1\]" \
+    render "$d/bad-albedo-range.json" "${out[@]}"
+expect 1 "bad-degenerate-inline.json: shapes\[0\]: degenerate \(zero-area\) triangle" \
+    render "$d/bad-degenerate-inline.json" "${out[@]}"
+expect 1 "does-not-exist.json: cannot open scene: No such file" render "$d/does-not-exist.json" "${out[@]}"
+# Flags with values that parse but cannot be rendered.
+expect 1 "--spp 0: must be a positive" render "$d/good-small.json" --spp 0 "${out[@]}"
+expect 1 "--spp -3: must be a positive" render "$d/good-small.json" --spp -3 "${out[@]}"
+expect 1 "--size 0x8: width and height" render "$d/good-small.json" --size 0x8 "${out[@]}"
+expect 1 "--size 8x-2: width and height" render "$d/good-small.json" --size 8x-2 "${out[@]}"
+expect 1 "unknown accelerator 'kd'" render "$d/good-small.json" --accel kd "${out[@]}"
+expect 1 "unknown integrator 'bdpt'" render "$d/good-small.json" --integrator bdpt "${out[@]}"
+# An output that cannot be written leaves nothing behind either.
+expect 1 "cannot write '$work/no-such-dir/out.exr'" render "$d/good-small.json" -o "$work/no-such-dir/out.exr" --quiet
+# Usage errors.
+expect 2 "unknown option" render "$d/good-small.json" --bogus
+expect 2 "invalid value 'many'" render "$d/good-small.json" --spp many
+expect 2 "expected exactly one scene file" render
+expect 2 "unknown command 'paint'" paint
+expect 2 "usage: furnace" 
+
+# Degenerate triangles in a mesh are dropped with a warning and a count, and the render succeeds.
+err=$("$furnace" render "$d/good-small.json" -o "$work/good.exr" --quiet 2>&1)
+if [[ $? -ne 0 ]] || ! grep -q "dropped 2 degenerate (zero-area) triangles of 4" <<<"$err" || [[ ! -s $work/good.exr ]]; then
+    echo "FAIL: degenerate triangles warning: $err"
+    failures=$((failures + 1))
+else
+    passed=$((passed + 1))
+fi
+rm -f "$work/good.exr"
+
+echo "$passed passed, $failures failed"
+[[ $failures -eq 0 ]]

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# furnace render end to end: --help, --version, and the Cornell box to EXR and PNG with the
+# expected header and channels.
+# usage: test_cli_render.sh FURNACE SCENES_DIR WORK_DIR
+set -u
+furnace=$1 scenes=$2 work=$3
+rm -rf "$work" && mkdir -p "$work"
+failures=0 passed=0
+check() { # check DESCRIPTION COMMAND...
+    local what=$1
+    shift
+    if "$@"; then passed=$((passed + 1)); else echo "FAIL: $what"; failures=$((failures + 1)); fi
+}
+
+check "--help exits 0 and lists render" bash -c "'$furnace' --help | grep -q 'render SCENE.json'"
+check "render --help exits 0" bash -c "'$furnace' render --help | grep -q -- '--accel NAME'"
+check "--version" bash -c "'$furnace' --version | grep -Eq '^furnace [0-9]+\.[0-9]+\.[0-9]+$'"
+
+log=$("$furnace" render "$scenes/cornell-box.json" --spp 4 --size 64x64 -o "$work/cb.exr" --png "$work/cb.png" 2>&1)
+code=$?
+check "cornell box renders (exit $code): $log" test $code -eq 0
+check "EXR written" test -s "$work/cb.exr"
+check "PNG written" test -s "$work/cb.png"
+check "summary names the accelerator and speed" grep -Eq 'bvh, path: build .* samples/s' <<<"$log"
+if command -v oiiotool >/dev/null 2>&1; then
+    info=$(oiiotool --info -v "$work/cb.exr")
+    check "EXR channels" grep -q 'R, G, B, variance.R, variance.G, variance.B' <<<"$info"
+    check "EXR header has spp" grep -q 'furnace:spp: "4"' <<<"$info"
+    check "EXR header has the scene hash" grep -Eq 'furnace:scene_sha256: "[0-9a-f]{64}"' <<<"$info"
+fi
+check "no temporary files left" test -z "$(ls -A "$work" | grep -v -e '^cb.exr$' -e '^cb.png$')"
+
+echo "$passed passed, $failures failed"
+[[ $failures -eq 0 ]]

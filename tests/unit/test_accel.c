@@ -1,0 +1,202 @@
+/* Differential test: every accelerator against brute force on the same random scenes and rays. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fn_accel.h"
+#include "fn_rng.h"
+
+static fn_vec3 random_point(fn_rng *r, float scale)
+{
+    return fn_v3(scale * (2.0f * fn_rng_float(r) - 1.0f), scale * (2.0f * fn_rng_float(r) - 1.0f),
+                 scale * (2.0f * fn_rng_float(r) - 1.0f));
+}
+
+static fn_vec3 random_direction(fn_rng *r)
+{
+    for (;;) {
+        fn_vec3 d = random_point(r, 1.0f);
+        float l = fn_length(d);
+        if (l > 1e-3f && l <= 1.0f) {
+            return fn_scale(d, 1.0f / l);
+        }
+    }
+}
+
+typedef struct soup {
+    fn_triangle *tris;
+    fn_sphere *spheres;
+    fn_prims prims;
+} soup;
+
+/* Triangles of random size around random centres, and a few spheres. */
+static soup make_soup(uint64_t seed, uint32_t ntris, uint32_t nspheres, float tri_size)
+{
+    fn_rng r = fn_rng_seeded(seed, 1);
+    soup s = {malloc((ntris + 1) * sizeof(fn_triangle)), malloc((nspheres + 1) * sizeof(fn_sphere)), {0}};
+    for (uint32_t i = 0; i < ntris; ++i) {
+        fn_vec3 c = random_point(&r, 10.0f);
+        s.tris[i] = (fn_triangle){fn_add(c, random_point(&r, tri_size)), fn_add(c, random_point(&r, tri_size)),
+                                  fn_add(c, random_point(&r, tri_size))};
+    }
+    for (uint32_t i = 0; i < nspheres; ++i) {
+        s.spheres[i] = (fn_sphere){random_point(&r, 8.0f), 0.1f + 1.5f * fn_rng_float(&r)};
+    }
+    s.prims = (fn_prims){s.tris, ntris, s.spheres, nspheres};
+    return s;
+}
+
+static void free_soup(soup *s)
+{
+    free(s->tris);
+    free(s->spheres);
+}
+
+/* Compares closest and any hit of `name` against brute force on random rays. */
+static void compare_with_brute(const fn_prims *prims, const char *name, uint64_t seed, int nrays,
+                               double min_hit_fraction)
+{
+    fn_context *ctx = fn_context_create();
+    fn_accel *ref = NULL, *acc = NULL;
+    assert_int_equal(fn_accel_create(ctx, "brute", &ref), FN_OK);
+    assert_int_equal(fn_accel_create(ctx, name, &acc), FN_OK);
+    assert_int_equal(fn_accel_build(ref, prims), FN_OK);
+    assert_int_equal(fn_accel_build(acc, prims), FN_OK);
+    fn_rng r = fn_rng_seeded(seed, 2);
+    int hits = 0;
+    for (int i = 0; i < nrays; ++i) {
+        fn_ray ray = {random_point(&r, 12.0f), random_direction(&r), 0.0f, INFINITY};
+        if (i % 7 == 0) {
+            /* axis-parallel rays: zero direction components */
+            int axis = i % 3;
+            ray.dir = fn_v3(axis == 0 ? 1.0f : 0.0f, axis == 1 ? 1.0f : 0.0f, axis == 2 ? -1.0f : 0.0f);
+        }
+        if (i % 5 == 0) {
+            ray.tmax = 5.0f * fn_rng_float(&r);
+        }
+        fn_hit a = {0}, b = {0};
+        bool ha = fn_accel_closest_hit(ref, &ray, &a);
+        bool hb = fn_accel_closest_hit(acc, &ray, &b);
+        if (ha != hb) {
+            fail_msg("%s: ray %d: brute %s, %s %s", name, i, ha ? "hit" : "missed", name, hb ? "hit" : "missed");
+        }
+        if (ha) {
+            hits++;
+            /* Same intersection routine, so t is bit-equal; the primitive may differ only at a tie. */
+            assert_true(a.t == b.t);
+            if (a.prim != b.prim) {
+                fn_hit c;
+                fn_ray again = ray;
+                again.tmax = INFINITY;
+                assert_true(fn_prims_intersect(prims, b.prim, &again, &c) && c.t == a.t);
+            }
+        }
+        assert_int_equal(fn_accel_any_hit(ref, &ray), fn_accel_any_hit(acc, &ray));
+        assert_int_equal(fn_accel_any_hit(acc, &ray), ha);
+    }
+    /* the test means something only if enough rays hit */
+    assert_true(hits >= min_hit_fraction * nrays);
+    fn_accel_release(ref);
+    fn_accel_release(acc);
+    fn_context_release(ctx);
+}
+
+static const char *const trees[] = {"bvh", "bvh-median"};
+
+static void test_random_soups(void **state)
+{
+    (void)state;
+    const uint32_t sizes[] = {1, 2, 5, 37, 1000, 20000};
+    for (size_t t = 0; t < sizeof trees / sizeof trees[0]; ++t) {
+        for (size_t k = 0; k < sizeof sizes / sizeof sizes[0]; ++k) {
+            soup s = make_soup(100 + k, sizes[k], sizes[k] / 50, sizes[k] > 1000 ? 0.3f : 2.0f);
+            compare_with_brute(&s.prims, trees[t], 7 + k, sizes[k] > 1000 ? 2000 : 4000, sizes[k] > 100 ? 0.1 : 0.0);
+            free_soup(&s);
+        }
+    }
+}
+
+static void test_empty_scene(void **state)
+{
+    (void)state;
+    fn_prims none = {NULL, 0, NULL, 0};
+    fn_context *ctx = fn_context_create();
+    for (size_t t = 0; t < sizeof trees / sizeof trees[0]; ++t) {
+        fn_accel *a;
+        assert_int_equal(fn_accel_create(ctx, trees[t], &a), FN_OK);
+        assert_int_equal(fn_accel_build(a, &none), FN_OK);
+        fn_ray ray = {fn_v3(0, 0, 0), fn_v3(0, 0, 1), 0.0f, INFINITY};
+        fn_hit h;
+        assert_false(fn_accel_closest_hit(a, &ray, &h));
+        assert_false(fn_accel_any_hit(a, &ray));
+        assert_true(fn_bbox_is_empty(fn_accel_bounds(a)));
+        fn_accel_release(a);
+    }
+    fn_context_release(ctx);
+}
+
+static void test_coincident_triangles(void **state)
+{
+    (void)state;
+    /* many copies of one triangle: their centroids coincide, so no split separates them */
+    fn_triangle tris[300];
+    for (int i = 0; i < 300; ++i) {
+        tris[i] = (fn_triangle){fn_v3(-1, -1, 0), fn_v3(1, -1, 0), fn_v3(0, 1, 0)};
+    }
+    fn_prims p = {tris, 300, NULL, 0};
+    fn_context *ctx = fn_context_create();
+    fn_accel *a;
+    assert_int_equal(fn_accel_create(ctx, "bvh", &a), FN_OK);
+    assert_int_equal(fn_accel_build(a, &p), FN_OK);
+    fn_ray ray = {fn_v3(0.1f, -0.2f, -5.0f), fn_v3(0, 0, 1), 0.0f, INFINITY};
+    fn_hit h;
+    assert_true(fn_accel_closest_hit(a, &ray, &h));
+    assert_float_equal(h.t, 5.0f, 1e-6f);
+    fn_accel_stats st;
+    fn_accel_get_stats(a, &st);
+    assert_int_equal(st.max_leaf_prims, 300);
+    fn_accel_release(a);
+    fn_context_release(ctx);
+    compare_with_brute(&p, "bvh", 3, 500, 0.0);
+}
+
+static void test_unknown_name_and_stats(void **state)
+{
+    (void)state;
+    fn_context *ctx = fn_context_create();
+    fn_accel *a = (fn_accel *)0x1;
+    assert_int_equal(fn_accel_create(ctx, "octree", &a), FN_ERROR_UNKNOWN_NAME);
+    assert_null(a);
+    assert_non_null(strstr(fn_context_error(ctx), "unknown accelerator 'octree'"));
+    soup s = make_soup(5, 4096, 0, 0.3f);
+    assert_int_equal(fn_accel_create(ctx, "bvh", &a), FN_OK);
+    assert_int_equal(fn_accel_build(a, &s.prims), FN_OK);
+    fn_accel_stats st;
+    fn_accel_get_stats(a, &st);
+    /* median split with leaves of at most 4: a balanced tree of 1024 leaves */
+    assert_int_equal(st.leaves, 1024);
+    assert_int_equal(st.nodes, 2047);
+    assert_int_equal(st.depth, 10);
+    assert_true(st.max_leaf_prims <= 4);
+    assert_true(st.sah_cost > 1.0 && st.sah_cost < 4096.0);
+    assert_true(st.memory_bytes > 0);
+    fn_accel_release(a);
+    fn_accel_release(NULL);
+    free_soup(&s);
+    fn_context_release(ctx);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_random_soups),
+        cmocka_unit_test(test_empty_scene),
+        cmocka_unit_test(test_coincident_triangles),
+        cmocka_unit_test(test_unknown_name_and_stats),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

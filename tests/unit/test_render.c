@@ -1,0 +1,165 @@
+/* Determinism: the image is a pure function of scene, settings and seed, bit-identical for any
+ * thread count, any accelerator that returns the same hits, and any split of the sample range. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <string.h>
+
+#include "fn_render.h"
+
+typedef struct setup {
+    fn_context *ctx;
+    fn_scene *scene;
+    fn_camera cam;
+} setup;
+
+static int load_cornell(void **state)
+{
+    static setup s;
+    s.ctx = fn_context_create();
+    if (fn_scene_load(s.ctx, FN_SCENES_DIR "/cornell-box.json", &s.scene) != FN_OK) {
+        return -1;
+    }
+    const fn_camera *c = fn_scene_camera(s.scene);
+    if (fn_camera_init(s.ctx, &s.cam, c->eye, c->target, c->up, c->vfov_degrees, 40, 40) != FN_OK) {
+        return -1;
+    }
+    *state = &s;
+    return 0;
+}
+
+static int release(void **state)
+{
+    setup *s = *state;
+    fn_scene_release(s->scene);
+    fn_context_release(s->ctx);
+    return 0;
+}
+
+/* Renders spp samples starting at first into a new film (or into `into` when given). */
+static fn_film *render(setup *s, const char *accel_name, int threads, uint64_t first, uint32_t spp, fn_film *into)
+{
+    fn_accel *accel;
+    fn_integrator *integ;
+    assert_int_equal(fn_accel_create(s->ctx, accel_name, &accel), FN_OK);
+    assert_int_equal(fn_accel_build(accel, fn_scene_prims(s->scene)), FN_OK);
+    assert_int_equal(fn_integrator_create(s->ctx, "path", &integ), FN_OK);
+    fn_film *film = into;
+    if (!film) {
+        assert_int_equal(fn_film_create(s->ctx, 40, 40, &film), FN_OK);
+    }
+    fn_render_settings rs = {&s->cam, spp, first, 1234, threads, NULL, NULL};
+    fn_render_stats stats;
+    assert_int_equal(fn_render(s->ctx, s->scene, accel, integ, &rs, film, &stats), FN_OK);
+    assert_int_equal(stats.samples + stats.nonfinite, 40ull * 40ull * spp);
+    assert_true(stats.rays >= stats.samples);
+    fn_integrator_release(integ);
+    fn_accel_release(accel);
+    return film;
+}
+
+static void assert_films_identical(const fn_film *a, const fn_film *b)
+{
+    for (uint32_t y = 0; y < 40; ++y) {
+        for (uint32_t x = 0; x < 40; ++x) {
+            assert_int_equal(fn_film_count(a, x, y), fn_film_count(b, x, y));
+            assert_memory_equal(fn_film_sums(a, x, y), fn_film_sums(b, x, y), 3 * sizeof(double));
+            assert_memory_equal(fn_film_sums_sq(a, x, y), fn_film_sums_sq(b, x, y), 3 * sizeof(double));
+        }
+    }
+}
+
+static void test_one_and_two_threads_identical(void **state)
+{
+    setup *s = *state;
+    fn_film *a = render(s, "bvh", 1, 0, 8, NULL);
+    fn_film *b = render(s, "bvh", 2, 0, 8, NULL);
+    fn_film *c = render(s, "bvh", 5, 0, 8, NULL);
+    assert_films_identical(a, b);
+    assert_films_identical(a, c);
+    /* and the image is not trivially black (the light is orange, so blue is darkest) */
+    double mean[3];
+    fn_film_image_mean(a, mean);
+    assert_true(mean[0] > 0.1 && mean[1] > 0.05 && mean[2] > 0.01);
+    fn_film_release(a);
+    fn_film_release(b);
+    fn_film_release(c);
+}
+
+static void test_brute_and_bvh_identical(void **state)
+{
+    setup *s = *state;
+    fn_film *a = render(s, "brute", 2, 0, 4, NULL);
+    fn_film *b = render(s, "bvh", 2, 0, 4, NULL);
+    assert_films_identical(a, b);
+    fn_film_release(a);
+    fn_film_release(b);
+}
+
+static void test_split_sample_range_identical(void **state)
+{
+    setup *s = *state;
+    fn_film *whole = render(s, "bvh", 2, 0, 6, NULL);
+    fn_film *parts = render(s, "bvh", 1, 0, 2, NULL);
+    render(s, "bvh", 2, 2, 4, parts);
+    assert_films_identical(whole, parts);
+    fn_film_release(whole);
+    fn_film_release(parts);
+}
+
+static void test_seed_changes_image(void **state)
+{
+    setup *s = *state;
+    fn_film *a = render(s, "bvh", 2, 0, 2, NULL);
+    fn_film *b = render(s, "bvh", 2, 2, 2, NULL);
+    int differ = 0;
+    for (uint32_t y = 0; y < 40; ++y) {
+        for (uint32_t x = 0; x < 40; ++x) {
+            differ += memcmp(fn_film_sums(a, x, y), fn_film_sums(b, x, y), 3 * sizeof(double)) != 0;
+        }
+    }
+    /* independent samples: nearly every lit pixel differs */
+    assert_true(differ > 40 * 40 / 2);
+    fn_film_release(a);
+    fn_film_release(b);
+}
+
+static void test_bad_settings(void **state)
+{
+    setup *s = *state;
+    fn_accel *accel;
+    fn_integrator *integ;
+    fn_film *film;
+    assert_int_equal(fn_accel_create(s->ctx, "bvh", &accel), FN_OK);
+    assert_int_equal(fn_accel_build(accel, fn_scene_prims(s->scene)), FN_OK);
+    assert_int_equal(fn_integrator_create(s->ctx, "path", &integ), FN_OK);
+    assert_int_equal(fn_film_create(s->ctx, 41, 40, &film), FN_OK);
+    fn_render_settings rs = {&s->cam, 1, 0, 0, 1, NULL, NULL};
+    assert_int_equal(fn_render(s->ctx, s->scene, accel, integ, &rs, film, NULL), FN_ERROR_INPUT);
+    assert_non_null(strstr(fn_context_error(s->ctx), "camera is 40x40 but the film is 41x40"));
+    fn_film_release(film);
+    assert_int_equal(fn_film_create(s->ctx, 40, 40, &film), FN_OK);
+    rs.spp = 0;
+    assert_int_equal(fn_render(s->ctx, s->scene, accel, integ, &rs, film, NULL), FN_ERROR_INPUT);
+    fn_integrator *none = (fn_integrator *)0x1;
+    assert_int_equal(fn_integrator_create(s->ctx, "photon-map", &none), FN_ERROR_UNKNOWN_NAME);
+    assert_null(none);
+    fn_film_release(film);
+    fn_integrator_release(integ);
+    fn_integrator_release(NULL);
+    fn_accel_release(accel);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_one_and_two_threads_identical),
+        cmocka_unit_test(test_brute_and_bvh_identical),
+        cmocka_unit_test(test_split_sample_range_identical),
+        cmocka_unit_test(test_seed_changes_image),
+        cmocka_unit_test(test_bad_settings),
+    };
+    return cmocka_run_group_tests(tests, load_cornell, release);
+}
