@@ -22,10 +22,20 @@ typedef struct fn_accel_stats {
     double sah_cost;
 } fn_accel_stats;
 
+/* Work done by queries, counted only when asked for (the *_counted calls). */
+typedef struct fn_trace_counts {
+    uint64_t rays;
+    uint64_t nodes_visited; /* tree nodes or grid cells whose contents were examined */
+    uint64_t prims_tested;  /* ray-primitive intersection tests */
+} fn_trace_counts;
+
 /* Lists the registered names, NULL-terminated. */
 const char *const *fn_accel_names(void);
 
 fn_status fn_accel_create(fn_context *ctx, const char *name, fn_accel **out);
+/* Sets a build parameter before fn_accel_build (for example the grid's "lambda"); names a backend
+ * does not know, and values it cannot use, are errors. */
+fn_status fn_accel_set_param(fn_accel *accel, const char *name, double value);
 fn_status fn_accel_build(fn_accel *accel, const fn_prims *prims);
 void fn_accel_release(fn_accel *accel); /* accepts NULL */
 
@@ -34,6 +44,9 @@ const char *fn_accel_name(const fn_accel *accel);
 bool fn_accel_closest_hit(const fn_accel *accel, const fn_ray *ray, fn_hit *hit);
 /* Whether anything is hit in (ray->tmin, ray->tmax): for shadow rays. */
 bool fn_accel_any_hit(const fn_accel *accel, const fn_ray *ray);
+/* The same queries, adding their work to *counts. */
+bool fn_accel_closest_hit_counted(const fn_accel *accel, const fn_ray *ray, fn_hit *hit, fn_trace_counts *counts);
+bool fn_accel_any_hit_counted(const fn_accel *accel, const fn_ray *ray, fn_trace_counts *counts);
 fn_bbox fn_accel_bounds(const fn_accel *accel);
 void fn_accel_get_stats(const fn_accel *accel, fn_accel_stats *stats);
 

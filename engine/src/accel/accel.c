@@ -13,6 +13,7 @@ struct fn_accel {
     void *impl;
     fn_bbox bounds;
     fn_accel_stats stats;
+    fn_accel_params params;
     bool built;
 };
 
@@ -45,11 +46,31 @@ fn_status fn_accel_create(fn_context *ctx, const char *name, fn_accel **out)
             a->name = registry[i].name;
             a->ctx = ctx;
             a->bounds = fn_bbox_empty();
+            const fn_accel_param_spec *spec = a->backend->params;
+            for (int k = 0; spec && spec[k].name && k < FN_ACCEL_MAX_PARAMS; ++k) {
+                a->params.value[k] = spec[k].default_value;
+            }
             *out = a;
             return FN_OK;
         }
     }
     return fn_fail(ctx, FN_ERROR_UNKNOWN_NAME, "unknown accelerator '%s' (known: brute, bvh, bvh-median)", name);
+}
+
+fn_status fn_accel_set_param(fn_accel *a, const char *name, double value)
+{
+    const fn_accel_param_spec *spec = a->backend->params;
+    for (int k = 0; spec && spec[k].name && k < FN_ACCEL_MAX_PARAMS; ++k) {
+        if (strcmp(spec[k].name, name) == 0) {
+            if (!(value >= spec[k].min && value <= spec[k].max)) {
+                return fn_fail(a->ctx, FN_ERROR_INPUT, "accelerator '%s': %s = %g is outside [%g, %g]", a->name, name,
+                               value, spec[k].min, spec[k].max);
+            }
+            a->params.value[k] = value;
+            return FN_OK;
+        }
+    }
+    return fn_fail(a->ctx, FN_ERROR_INPUT, "accelerator '%s' has no parameter '%s'", a->name, name);
 }
 
 static double now_seconds(void)
@@ -74,7 +95,7 @@ fn_status fn_accel_build(fn_accel *a, const fn_prims *prims)
         a->bounds = fn_bbox_union(a->bounds, fn_prims_bounds_of(prims, i));
     }
     double t0 = now_seconds();
-    fn_status st = a->backend->build(a->ctx, prims, &a->impl, &a->stats);
+    fn_status st = a->backend->build(a->ctx, prims, &a->params, &a->impl, &a->stats);
     a->stats.build_seconds = now_seconds() - t0;
     a->built = st == FN_OK;
     return st;
@@ -95,12 +116,24 @@ const char *fn_accel_name(const fn_accel *a) { return a->name; }
 
 bool fn_accel_closest_hit(const fn_accel *a, const fn_ray *ray, fn_hit *hit)
 {
-    return a->built && a->backend->closest_hit(a->impl, a->prims, ray, hit);
+    return a->built && a->backend->closest_hit(a->impl, a->prims, ray, hit, NULL);
 }
 
 bool fn_accel_any_hit(const fn_accel *a, const fn_ray *ray)
 {
-    return a->built && a->backend->any_hit(a->impl, a->prims, ray);
+    return a->built && a->backend->any_hit(a->impl, a->prims, ray, NULL);
+}
+
+bool fn_accel_closest_hit_counted(const fn_accel *a, const fn_ray *ray, fn_hit *hit, fn_trace_counts *counts)
+{
+    counts->rays++;
+    return a->built && a->backend->closest_hit(a->impl, a->prims, ray, hit, counts);
+}
+
+bool fn_accel_any_hit_counted(const fn_accel *a, const fn_ray *ray, fn_trace_counts *counts)
+{
+    counts->rays++;
+    return a->built && a->backend->any_hit(a->impl, a->prims, ray, counts);
 }
 
 fn_bbox fn_accel_bounds(const fn_accel *a) { return a->bounds; }

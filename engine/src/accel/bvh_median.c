@@ -6,7 +6,6 @@
 
 #include "accel_backend.h"
 
-#define LEAF_MAX_PRIMS 4
 #define STACK_DEPTH 128
 
 typedef struct bvh_node {
@@ -24,6 +23,7 @@ typedef struct bvh {
 
 typedef struct builder {
     bvh *tree;
+    uint32_t leaf_max;
     fn_bbox *prim_box;
     fn_vec3 *centroid;
     fn_accel_stats *stats;
@@ -78,7 +78,7 @@ static uint32_t build_node(builder *b, uint32_t first, uint32_t count, uint32_t 
     int axis = fn_bbox_longest_axis(cbox);
     /* All centroids equal: no split separates them, so they share a leaf. */
     bool flat = !(fn_vget(cbox.hi, axis) > fn_vget(cbox.lo, axis));
-    if (count <= LEAF_MAX_PRIMS || flat || depth + 1 >= STACK_DEPTH || count > UINT16_MAX) {
+    if (count <= b->leaf_max || flat || depth + 1 >= STACK_DEPTH || count > UINT16_MAX) {
         if (count <= UINT16_MAX) {
             node->offset = first;
             node->count = (uint16_t)count;
@@ -111,11 +111,17 @@ static void bvh_release(void *impl)
     }
 }
 
-static fn_status bvh_build(fn_context *ctx, const fn_prims *prims, void **impl, fn_accel_stats *stats)
+static const fn_accel_param_spec bvh_params[] = {
+    {"leaf_size", 4, 1, 255, "a node with at most this many primitives becomes a leaf"},
+    {NULL, 0, 0, 0, NULL},
+};
+
+static fn_status bvh_build(fn_context *ctx, const fn_prims *prims, const fn_accel_params *params, void **impl,
+                           fn_accel_stats *stats)
 {
     uint32_t n = fn_prims_count(prims);
     bvh *t = calloc(1, sizeof *t);
-    builder b = {t, NULL, NULL, stats, 0.0, 0.0};
+    builder b = {t, (uint32_t)params->value[0], NULL, NULL, stats, 0.0, 0.0};
     if (t) {
         /* A binary tree with leaves of at least one primitive has at most 2n - 1 nodes. */
         t->nodes = malloc(((size_t)n * 2 + 1) * sizeof *t->nodes);
@@ -148,7 +154,8 @@ static fn_status bvh_build(fn_context *ctx, const fn_prims *prims, void **impl, 
 }
 
 /* Walks the tree front to back. With any_hit it stops at the first hit. */
-static bool traverse(const bvh *t, const fn_prims *prims, const fn_ray *ray, fn_hit *hit, bool any_hit)
+static bool traverse(const bvh *t, const fn_prims *prims, const fn_ray *ray, fn_hit *hit, bool any_hit,
+                     fn_trace_counts *counts)
 {
     if (t->nnodes == 0) {
         return false;
@@ -160,18 +167,24 @@ static bool traverse(const bvh *t, const fn_prims *prims, const fn_ray *ray, fn_
     uint32_t top = 0;
     uint32_t node = 0;
     bool found = false;
+    uint64_t visited = 0, tested = 0;
     for (;;) {
         const bvh_node *nd = &t->nodes[node];
+        visited++;
         if (fn_bbox_intersect(nd->box, &r, &inv, NULL, NULL)) {
             if (nd->count > 0) {
+                tested += nd->count;
                 for (uint32_t i = nd->offset; i < nd->offset + nd->count; ++i) {
                     if (fn_prims_intersect(prims, t->prim_ids[i], &r, hit)) {
+                        found = true;
                         if (any_hit) {
-                            return true;
+                            break;
                         }
                         r.tmax = hit->t;
-                        found = true;
                     }
+                }
+                if (found && any_hit) {
+                    break;
                 }
             } else if (dir_neg[nd->axis]) {
                 stack[top++] = node + 1;
@@ -188,18 +201,23 @@ static bool traverse(const bvh *t, const fn_prims *prims, const fn_ray *ray, fn_
         }
         node = stack[--top];
     }
+    if (counts) {
+        counts->nodes_visited += visited;
+        counts->prims_tested += tested;
+    }
     return found;
 }
 
-static bool bvh_closest(const void *impl, const fn_prims *prims, const fn_ray *ray, fn_hit *hit)
+static bool bvh_closest(const void *impl, const fn_prims *prims, const fn_ray *ray, fn_hit *hit,
+                        fn_trace_counts *counts)
 {
-    return traverse(impl, prims, ray, hit, false);
+    return traverse(impl, prims, ray, hit, false, counts);
 }
 
-static bool bvh_any(const void *impl, const fn_prims *prims, const fn_ray *ray)
+static bool bvh_any(const void *impl, const fn_prims *prims, const fn_ray *ray, fn_trace_counts *counts)
 {
     fn_hit hit;
-    return traverse(impl, prims, ray, &hit, true);
+    return traverse(impl, prims, ray, &hit, true, counts);
 }
 
-const fn_accel_backend fn_accel_bvh_median = {"bvh-median", bvh_build, bvh_closest, bvh_any, bvh_release};
+const fn_accel_backend fn_accel_bvh_median = {"bvh-median", bvh_params, bvh_build, bvh_closest, bvh_any, bvh_release};
