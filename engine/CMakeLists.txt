@@ -3,6 +3,7 @@ add_library(furnace_engine STATIC
   src/core/context.c
   src/core/rng.c
   src/core/sampling.c
+  src/core/atomic_file.c
   src/geometry/bbox.c
   src/geometry/intersect.c
   src/camera/pinhole.c
@@ -19,6 +20,8 @@ add_library(furnace_engine STATIC
   src/integrators/integrator.c
   src/integrators/path.c
   src/render/render.c
+  src/procedural/procedural.c
+  src/bench/accel_bench.c
   src/image/film.c
   src/image/oiio_bridge.cpp
 )
@@ -28,7 +31,7 @@ target_link_libraries(furnace_engine
   PUBLIC OpenMP::OpenMP_C m
   PRIVATE PkgConfig::JANSSON PkgConfig::ASSIMP PkgConfig::OIIO PkgConfig::LIBCRYPTO)
 
-add_executable(furnace cli/main.c cli/cmd_render.c)
+add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c)
 target_link_libraries(furnace PRIVATE furnace_engine)
 target_include_directories(furnace PRIVATE cli)
 set_target_properties(furnace PROPERTIES LINKER_LANGUAGE CXX RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -9,5 +9,7 @@ enum { EXIT_OK = 0, EXIT_RUNTIME = 1, EXIT_USAGE = 2 };
 
 int cmd_render(int argc, char **argv);
 void cmd_render_usage(FILE *out);
+int cmd_bench(int argc, char **argv);
+void cmd_bench_usage(FILE *out);
 
 #endif

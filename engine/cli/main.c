@@ -12,6 +12,7 @@ static void usage(FILE *out)
             "\n"
             "commands:\n"
             "  render SCENE.json   render a scene to a float EXR (and optionally a PNG)\n"
+            "  bench               compare accelerators on shared ray sets\n"
             "\n"
             "options:\n"
             "  --help              show this help (furnace <command> --help for a command's)\n"
@@ -30,6 +31,8 @@ int main(int argc, char **argv)
     if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) {
         if (argc > 2 && strcmp(argv[2], "render") == 0) {
             cmd_render_usage(stdout);
+        } else if (argc > 2 && strcmp(argv[2], "bench") == 0) {
+            cmd_bench_usage(stdout);
         } else {
             usage(stdout);
         }
@@ -41,6 +44,9 @@ int main(int argc, char **argv)
     }
     if (strcmp(cmd, "render") == 0) {
         return cmd_render(argc - 1, argv + 1);
+    }
+    if (strcmp(cmd, "bench") == 0) {
+        return cmd_bench(argc - 1, argv + 1);
     }
     fprintf(stderr, "furnace: unknown command '%s'\n", cmd);
     usage(stderr);

@@ -13,6 +13,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "core/atomic_file.h"
 #include "image/oiio_bridge.h"
 
 #define FN_IMAGE_ERROR_MAX 512
@@ -150,20 +151,25 @@ void fn_film_image_mean(const fn_film *film, double mean[3])
     }
 }
 
-/* "<dir>/.<base>.tmp-<pid>.<ext>": beside the target, so rename() stays within one file system,
- * hidden, and unique per process. NULL if memory runs out. */
-static char *temp_path_for(const char *path, const char *ext)
+typedef struct image_write {
+    const char *format;
+    int width, height, nchannels;
+    const char *const *channel_names;
+    const float *pixels;
+    const char *const *attr_names;
+    const char *const *attr_values;
+    int nattrs;
+} image_write;
+
+static fn_status write_image(fn_context *ctx, const char *tmp_path, const char *path, void *user)
 {
-    const char *slash = strrchr(path, '/');
-    size_t dirlen = slash ? (size_t)(slash - path) + 1 : 0;
-    const char *base = path + dirlen;
-    size_t len = strlen(path) + strlen(ext) + 32;
-    char *tmp = malloc(len);
-    if (!tmp) {
-        return NULL;
+    const image_write *w = user;
+    char err[FN_IMAGE_ERROR_MAX] = "";
+    if (fn_oiio_write(tmp_path, w->format, w->width, w->height, w->nchannels, w->channel_names, w->pixels,
+                      w->attr_names, w->attr_values, w->nattrs, err, sizeof err) != FN_OIIO_OK) {
+        return fn_fail(ctx, FN_ERROR_IO, "cannot write '%s': %s", path, err);
     }
-    snprintf(tmp, len, "%.*s.%s.tmp-%ld.%s", (int)dirlen, path, base, (long)getpid(), ext);
-    return tmp;
+    return FN_OK;
 }
 
 /* Writes through a temporary file and renames it into place; on failure nothing is left. */
@@ -172,28 +178,8 @@ static fn_status write_atomic(fn_context *ctx, const char *path, const char *for
                               const float *pixels, const char *const *attr_names,
                               const char *const *attr_values, int nattrs)
 {
-    const char *slash = strrchr(path, '/');
-    if ((slash ? slash[1] : path[0]) == '\0') {
-        return fn_fail(ctx, FN_ERROR_IO, "cannot write '%s': not a file name", path);
-    }
-    char *tmp = temp_path_for(path, ext);
-    if (!tmp) {
-        return fn_fail(ctx, FN_ERROR_MEMORY, "cannot write '%s': out of memory", path);
-    }
-    char err[FN_IMAGE_ERROR_MAX] = "";
-    fn_status status = FN_OK;
-    if (fn_oiio_write(tmp, format, width, height, nchannels, channel_names, pixels, attr_names,
-                      attr_values, nattrs, err, sizeof err) != FN_OIIO_OK) {
-        status = fn_fail(ctx, FN_ERROR_IO, "cannot write '%s': %s", path, err);
-    } else if (rename(tmp, path) != 0) {
-        status = fn_fail(ctx, FN_ERROR_IO, "cannot write '%s': rename from '%s' failed: %s", path, tmp,
-                         strerror(errno));
-    }
-    if (status != FN_OK) {
-        remove(tmp); /* may not exist; nothing else to do if this fails */
-    }
-    free(tmp);
-    return status;
+    image_write w = {format, width, height, nchannels, channel_names, pixels, attr_names, attr_values, nattrs};
+    return fn_write_atomically(ctx, path, ext, write_image, &w);
 }
 
 /* Interleaved float buffer of npixels * nchannels, or NULL (with an error set). */

@@ -1,0 +1,41 @@
+/* fn_bench.h: the accelerator benchmark. For each scene and size it generates ray sets once
+ * (primary, shadow towards a light, ambient occlusion with tmax 5 % of the scene, first-bounce
+ * diffuse, random rays from inside) and runs every accelerator on the same rays: build time
+ * (median of several builds after a warm-up), memory, SAH cost, closest-hit and any-hit Mrays/s
+ * (best of several passes after a warm-up), traversal statistics, and the count of hits and the
+ * sum of t, checked against brute force (small scenes) or between backends. Schema: docs/bench.md. */
+#ifndef FN_BENCH_H
+#define FN_BENCH_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include "fn_context.h"
+
+typedef struct fn_bench_config {
+    const char *const *scenes; /* procedural scene names (fn_procedural.h) */
+    size_t nscenes;
+    const char *const *accels; /* accelerator names */
+    size_t naccels;
+    const uint32_t *sizes; /* triangle counts to sweep (the Cornell box ignores them) */
+    size_t nsizes;
+    uint32_t rays;          /* rays per set */
+    int threads;            /* for tracing; builds use what the backend uses */
+    int build_repeats;      /* timed builds after one warm-up, median reported */
+    int trace_repeats;      /* timed passes after one warm-up, best reported */
+    uint32_t brute_limit;   /* brute force is run (and is the reference) only up to this many triangles */
+    uint64_t seed;
+    bool progress;          /* a line on stderr per measurement */
+} fn_bench_config;
+
+typedef struct fn_bench_report fn_bench_report;
+
+fn_status fn_bench_run(fn_context *ctx, const fn_bench_config *config, fn_bench_report **out);
+void fn_bench_report_release(fn_bench_report *report); /* accepts NULL */
+void fn_bench_print(const fn_bench_report *report, FILE *out);
+fn_status fn_bench_write_json(fn_context *ctx, const fn_bench_report *report, const char *path);
+/* Whether every validation passed. */
+bool fn_bench_all_valid(const fn_bench_report *report);
+
+#endif

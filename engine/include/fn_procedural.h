@@ -1,0 +1,29 @@
+/* fn_procedural.h: benchmark scenes generated at any size, as triangle lists in a fixed order. */
+#ifndef FN_PROCEDURAL_H
+#define FN_PROCEDURAL_H
+
+#include <stdint.h>
+#include "fn_context.h"
+#include "fn_geometry.h"
+
+/* The generated geometry, with a camera and a light position that suit it. */
+typedef struct fn_procedural {
+    fn_triangle *triangles;
+    uint32_t ntriangles;
+    fn_vec3 eye, target, up;
+    float vfov_degrees;
+    fn_vec3 light; /* a point light position, for shadow rays */
+} fn_procedural;
+
+/* Names, NULL-terminated: "sphere" (a tessellated unit sphere, uniform triangles), "soup" (random
+ * triangles of edge about 0.01 in the unit cube: heavy overlap), "stadium" (the teapot in a
+ * stadium: a dense sphere of radius 0.01 inside a 12-triangle 200 x 50 x 200 box), "cornell" (the
+ * Cornell box's 32 triangles; its size is fixed). */
+const char *const *fn_procedural_names(void);
+
+/* Makes about `triangles` triangles (exactly, for "soup"). Deterministic for a given seed. */
+fn_status fn_procedural_make(fn_context *ctx, const char *name, uint32_t triangles, uint64_t seed,
+                             fn_procedural *out);
+void fn_procedural_release(fn_procedural *p); /* frees the triangles; accepts NULL */
+
+#endif

@@ -1,0 +1,349 @@
+/* The binned SAH builder (Wald, "On fast construction of SAH-based bounding volume hierarchies",
+ * 2007): centroids are binned on all three axes of the node's centroid bounds and the cheapest of
+ * the bins - 1 planes per axis is taken, unless a leaf is cheaper. Split costs are compared
+ * unnormalised (times the node's area) so that zero-area nodes need no division. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bvh_sah_build.h"
+
+/* A primitive's box and index, moved along by the partitions so that every pass over a node's
+ * primitives reads memory in order. */
+typedef struct sah_ref {
+    float lo[3], hi[3];
+    uint32_t id;
+} sah_ref;
+
+typedef struct sah_bin {
+    float lo[3], hi[3];
+    uint32_t count;
+} sah_bin;
+
+typedef struct sah_split {
+    bool valid;
+    int axis;
+    uint32_t bin; /* keys in bins below this one go left */
+    double cost;  /* C_trav A + C_isect (A_L N_L + A_R N_R) */
+} sah_split;
+
+/* A box and the bounds of its primitives' keys. */
+typedef struct sah_bounds {
+    float lo[3], hi[3];
+    float klo[3], khi[3];
+} sah_bounds;
+
+typedef struct builder {
+    fn_sah_tree *tree;
+    fn_sah_config cfg;
+    sah_ref *refs;
+    /* Reused by every node: binning ends before the node's children are built. */
+    sah_bin bins[3][FN_SAH_MAX_BINS];
+    double right_area[FN_SAH_MAX_BINS];
+    uint32_t right_count[FN_SAH_MAX_BINS];
+} builder;
+
+fn_sah_config fn_sah_config_from(const fn_accel_params *params)
+{
+    fn_sah_config c;
+    c.bins = (uint32_t)params->value[0];
+    c.bins = c.bins < 2 ? 2 : (c.bins > FN_SAH_MAX_BINS ? FN_SAH_MAX_BINS : c.bins);
+    c.traversal_cost = params->value[1];
+    c.intersection_cost = params->value[2];
+    c.max_leaf_size = (uint32_t)params->value[3];
+    c.max_leaf_size = c.max_leaf_size < 1 ? 1 : (c.max_leaf_size > UINT16_MAX ? UINT16_MAX : c.max_leaf_size);
+    return c;
+}
+
+/* The binning key: twice the centroid, lo + hi. Binning, partitioning and the coincidence test
+ * all use this one value, so they agree. */
+static inline float key_of(const sah_ref *r, int a) { return r->lo[a] + r->hi[a]; }
+
+static inline void empty_bounds(float *lo, float *hi)
+{
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = INFINITY;
+        hi[a] = -INFINITY;
+    }
+}
+
+static inline void grow(float *lo, float *hi, const float *plo, const float *phi)
+{
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = plo[a] < lo[a] ? plo[a] : lo[a];
+        hi[a] = phi[a] > hi[a] ? phi[a] : hi[a];
+    }
+}
+
+static inline void grow_ref(sah_bounds *b, const sah_ref *r)
+{
+    grow(b->lo, b->hi, r->lo, r->hi);
+    for (int a = 0; a < 3; ++a) {
+        float k = key_of(r, a);
+        b->klo[a] = k < b->klo[a] ? k : b->klo[a];
+        b->khi[a] = k > b->khi[a] ? k : b->khi[a];
+    }
+}
+
+static inline void empty_sah_bounds(sah_bounds *b)
+{
+    empty_bounds(b->lo, b->hi);
+    empty_bounds(b->klo, b->khi);
+}
+
+/* Area in double: the SAH sums of many tiny boxes must not lose them to rounding. */
+static inline double area_d(const float *lo, const float *hi)
+{
+    if (!(lo[0] <= hi[0] && lo[1] <= hi[1] && lo[2] <= hi[2])) {
+        return 0.0;
+    }
+    double dx = (double)hi[0] - lo[0], dy = (double)hi[1] - lo[1], dz = (double)hi[2] - lo[2];
+    return 2.0 * (dx * dy + dy * dz + dz * dx);
+}
+
+static fn_bbox to_bbox(const sah_bounds *b)
+{
+    return (fn_bbox){fn_v3(b->lo[0], b->lo[1], b->lo[2]), fn_v3(b->hi[0], b->hi[1], b->hi[2])};
+}
+
+/* The bin of key k; scale = bins / extent in double, so a subnormal extent cannot overflow it. */
+static inline uint32_t bin_of(float k, float lo, double scale, uint32_t nbins)
+{
+    double x = ((double)k - (double)lo) * scale;
+    uint32_t i = x > 0.0 ? (uint32_t)x : 0u;
+    return i < nbins ? i : nbins - 1;
+}
+
+static void range_bounds(const builder *b, uint32_t first, uint32_t count, sah_bounds *out)
+{
+    empty_sah_bounds(out);
+    for (uint32_t i = first; i < first + count; ++i) {
+        grow_ref(out, &b->refs[i]);
+    }
+}
+
+static sah_split find_split(builder *b, uint32_t first, uint32_t count, const sah_bounds *nb_bounds)
+{
+    const uint32_t nb = b->cfg.bins;
+    double scale[3];
+    bool live[3];
+    for (int a = 0; a < 3; ++a) {
+        double extent = (double)nb_bounds->khi[a] - (double)nb_bounds->klo[a];
+        live[a] = extent > 0.0;
+        scale[a] = live[a] ? (double)nb / extent : 0.0;
+        for (uint32_t k = 0; k < nb; ++k) {
+            empty_bounds(b->bins[a][k].lo, b->bins[a][k].hi);
+            b->bins[a][k].count = 0;
+        }
+    }
+    for (uint32_t i = first; i < first + count; ++i) {
+        const sah_ref *r = &b->refs[i];
+        for (int a = 0; a < 3; ++a) {
+            if (live[a]) {
+                sah_bin *bin = &b->bins[a][bin_of(key_of(r, a), nb_bounds->klo[a], scale[a], nb)];
+                grow(bin->lo, bin->hi, r->lo, r->hi);
+                bin->count++;
+            }
+        }
+    }
+    sah_split best = {false, 0, 0, 0.0};
+    const double area = area_d(nb_bounds->lo, nb_bounds->hi);
+    for (int a = 0; a < 3; ++a) {
+        if (!live[a]) {
+            continue;
+        }
+        float lo[3], hi[3];
+        empty_bounds(lo, hi);
+        uint32_t n = 0;
+        for (uint32_t k = nb - 1; k >= 1; --k) {
+            grow(lo, hi, b->bins[a][k].lo, b->bins[a][k].hi);
+            n += b->bins[a][k].count;
+            b->right_area[k] = area_d(lo, hi);
+            b->right_count[k] = n;
+        }
+        empty_bounds(lo, hi);
+        n = 0;
+        for (uint32_t k = 1; k < nb; ++k) {
+            grow(lo, hi, b->bins[a][k - 1].lo, b->bins[a][k - 1].hi);
+            n += b->bins[a][k - 1].count;
+            if (n == 0 || b->right_count[k] == 0) {
+                continue;
+            }
+            double cost = b->cfg.traversal_cost * area +
+                          b->cfg.intersection_cost * (area_d(lo, hi) * n + b->right_area[k] * b->right_count[k]);
+            if (!best.valid || cost < best.cost) {
+                best = (sah_split){true, a, k, cost};
+            }
+        }
+    }
+    return best;
+}
+
+/* Hoare-partition quickselect: afterwards refs[k] has the k-th smallest key and refs[lo..k) <= it. */
+static void select_kth(sah_ref *refs, uint32_t lo, uint32_t hi, uint32_t k, int axis)
+{
+    while (hi - lo > 1) {
+        /* The lower middle: Hoare's scheme needs a pivot that is not the last element. */
+        float pivot = key_of(&refs[lo + (hi - lo - 1) / 2], axis);
+        uint32_t i = lo, j = hi - 1;
+        for (;;) {
+            while (key_of(&refs[i], axis) < pivot) {
+                i++;
+            }
+            while (key_of(&refs[j], axis) > pivot) {
+                j--;
+            }
+            if (i >= j) {
+                break;
+            }
+            sah_ref t = refs[i];
+            refs[i] = refs[j];
+            refs[j] = t;
+            i++;
+            j--;
+        }
+        if (k <= j) {
+            hi = j + 1;
+        } else {
+            lo = j + 1;
+        }
+    }
+}
+
+static uint32_t build_node(builder *b, uint32_t first, uint32_t count, const sah_bounds *bounds, uint32_t depth)
+{
+    fn_sah_tree *t = b->tree;
+    uint32_t index = t->nnodes++;
+    fn_bbox box = to_bbox(bounds);
+    t->nodes[index].box = box;
+    bool coincident = true;
+    for (int a = 0; a < 3; ++a) {
+        coincident = coincident && !(bounds->khi[a] > bounds->klo[a]);
+    }
+    double leaf_cost = b->cfg.intersection_cost * (double)count * area_d(bounds->lo, bounds->hi);
+    bool leaf = count == 1 || (coincident && count <= UINT16_MAX);
+    sah_split s = {false, 0, 0, 0.0};
+    if (!leaf && !coincident && depth < FN_SAH_DEPTH_SAH) {
+        s = find_split(b, first, count, bounds);
+        leaf = count <= b->cfg.max_leaf_size && (!s.valid || leaf_cost <= s.cost);
+    } else if (!leaf) {
+        leaf = count <= b->cfg.max_leaf_size;
+    }
+    if (leaf) {
+        t->nodes[index].offset = first;
+        t->nodes[index].count = (uint16_t)count;
+        t->nodes[index].axis = 0;
+        t->leaves++;
+        t->leaf_area += (double)count * fn_bbox_area(box);
+        t->depth = depth > t->depth ? depth : t->depth;
+        t->max_leaf_prims = count > t->max_leaf_prims ? count : t->max_leaf_prims;
+        return index;
+    }
+    sah_ref *refs = b->refs;
+    uint32_t nleft = 0;
+    int axis = 0;
+    sah_bounds left, right;
+    empty_sah_bounds(&left);
+    empty_sah_bounds(&right);
+    if (s.valid) {
+        axis = s.axis;
+        float lo = bounds->klo[axis];
+        double scale = (double)b->cfg.bins / ((double)bounds->khi[axis] - (double)lo);
+        uint32_t i = first, j = first + count;
+        while (i < j) {
+            if (bin_of(key_of(&refs[i], axis), lo, scale, b->cfg.bins) < s.bin) {
+                grow_ref(&left, &refs[i]);
+                i++;
+            } else {
+                grow_ref(&right, &refs[i]);
+                sah_ref tmp = refs[i];
+                refs[i] = refs[--j];
+                refs[j] = tmp;
+            }
+        }
+        nleft = i - first;
+    }
+    if (nleft == 0 || nleft == count) {
+        /* Too deep for SAH, or coincident centroids too many for one leaf: the median halves the
+         * count, which bounds the depth. */
+        axis = 0;
+        for (int a = 1; a < 3; ++a) {
+            if ((double)bounds->khi[a] - bounds->klo[a] > (double)bounds->khi[axis] - bounds->klo[axis]) {
+                axis = a;
+            }
+        }
+        nleft = count / 2;
+        select_kth(refs, first, first + count, first + nleft, axis);
+        range_bounds(b, first, nleft, &left);
+        range_bounds(b, first + nleft, count - nleft, &right);
+    }
+    t->nodes[index].count = 0;
+    t->nodes[index].axis = (uint16_t)axis;
+    t->inner_area += fn_bbox_area(box);
+    build_node(b, first, nleft, &left, depth + 1);
+    uint32_t second = build_node(b, first + nleft, count - nleft, &right, depth + 1);
+    t->nodes[index].offset = second;
+    return index;
+}
+
+void fn_sah_tree_free(fn_sah_tree *tree)
+{
+    free(tree->nodes);
+    free(tree->prim_ids);
+    memset(tree, 0, sizeof *tree);
+}
+
+fn_status fn_sah_build(fn_context *ctx, const char *backend, const fn_prims *prims, const fn_sah_config *config,
+                       fn_sah_tree *tree)
+{
+    memset(tree, 0, sizeof *tree);
+    uint32_t n = fn_prims_count(prims);
+    if (n == 0) {
+        return FN_OK;
+    }
+    if (n > UINT32_MAX / 2) {
+        return fn_fail(ctx, FN_ERROR_INPUT, "accelerator '%s': %u primitives are more than a tree can index",
+                       backend, n);
+    }
+    builder *b = malloc(sizeof *b);
+    sah_ref *refs = malloc((size_t)n * sizeof *refs);
+    /* A binary tree with leaves of at least one primitive has at most 2n - 1 nodes. */
+    tree->nodes = malloc(((size_t)n * 2 - 1) * sizeof *tree->nodes);
+    tree->prim_ids = malloc((size_t)n * sizeof *tree->prim_ids);
+    if (!b || !refs || !tree->nodes || !tree->prim_ids) {
+        free(b);
+        free(refs);
+        fn_sah_tree_free(tree);
+        return fn_fail(ctx, FN_ERROR_MEMORY, "accelerator '%s': out of memory building a BVH over %u primitives",
+                       backend, n);
+    }
+    b->tree = tree;
+    b->cfg = *config;
+    b->refs = refs;
+    tree->nprims = n;
+    sah_bounds root;
+    empty_sah_bounds(&root);
+    for (uint32_t i = 0; i < n; ++i) {
+        fn_bbox pb = fn_prims_bounds_of(prims, i);
+        refs[i] = (sah_ref){{pb.lo.x, pb.lo.y, pb.lo.z}, {pb.hi.x, pb.hi.y, pb.hi.z}, i};
+        grow_ref(&root, &refs[i]);
+    }
+    build_node(b, 0, n, &root, 0);
+    for (uint32_t i = 0; i < n; ++i) {
+        tree->prim_ids[i] = refs[i].id;
+    }
+    free(b);
+    free(refs);
+    /* Leaves usually hold several primitives, so most of the 2n - 1 slots are unused. */
+    fn_sah_node *shrunk = realloc(tree->nodes, (size_t)tree->nnodes * sizeof *tree->nodes);
+    if (shrunk) {
+        tree->nodes = shrunk;
+    }
+    return FN_OK;
+}
+
+double fn_sah_tree_cost(const fn_sah_tree *tree)
+{
+    double root_area = tree->nnodes > 0 ? fn_bbox_area(tree->nodes[0].box) : 0.0;
+    return root_area > 0.0 ? (tree->inner_area + tree->leaf_area) / root_area : (double)tree->nprims;
+}

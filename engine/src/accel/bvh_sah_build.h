@@ -1,0 +1,53 @@
+/* Internal: the binned SAH builder (Wald 2007) shared by the "bvh-sah" and "bvh-wide" backends.
+ * It produces a binary tree in one flat array in depth-first order: an inner node's first child
+ * follows it, the second is at `offset`. */
+#ifndef FN_BVH_SAH_BUILD_H
+#define FN_BVH_SAH_BUILD_H
+
+#include "accel_backend.h"
+
+/* No leaf is deeper than this (root = 0), so traversal stacks of this many entries per level
+ * suffice: past FN_SAH_DEPTH_SAH levels the builder splits at the median, which halves the count. */
+#define FN_SAH_MAX_DEPTH 128
+#define FN_SAH_DEPTH_SAH 64
+#define FN_SAH_MAX_BINS 32
+
+typedef struct fn_sah_node {
+    fn_bbox box;
+    uint32_t offset; /* leaf: first index into prim_ids; inner: second child */
+    uint16_t count;  /* leaf: primitive count (>= 1); inner: 0 */
+    uint16_t axis;   /* inner: the split axis, for front-to-back order */
+} fn_sah_node;
+
+typedef struct fn_sah_config {
+    uint32_t bins;
+    double traversal_cost;    /* C_trav of the split decision */
+    double intersection_cost; /* C_isect of the split decision */
+    uint32_t max_leaf_size;   /* larger nodes are split unless their centroids all coincide */
+} fn_sah_config;
+
+typedef struct fn_sah_tree {
+    fn_sah_node *nodes; /* NULL when there are no primitives */
+    uint32_t nnodes;
+    uint32_t *prim_ids; /* leaf ranges index this permutation of the primitives */
+    uint32_t nprims;
+    uint64_t leaves;
+    uint32_t depth;
+    uint32_t max_leaf_prims;
+    double inner_area; /* sum of inner node areas */
+    double leaf_area;  /* sum of count x area over the leaves */
+} fn_sah_tree;
+
+/* The configuration from params->value[0..3] in the order bins, traversal_cost,
+ * intersection_cost, max_leaf_size. */
+fn_sah_config fn_sah_config_from(const fn_accel_params *params);
+
+/* Builds the tree; on failure reports through ctx, naming `backend`, and leaves *tree empty. */
+fn_status fn_sah_build(fn_context *ctx, const char *backend, const fn_prims *prims, const fn_sah_config *config,
+                       fn_sah_tree *tree);
+void fn_sah_tree_free(fn_sah_tree *tree);
+
+/* (1 / A_root)(sum A_inner + sum N_leaf A_leaf): the stats' SAH cost with C_node = C_prim = 1. */
+double fn_sah_tree_cost(const fn_sah_tree *tree);
+
+#endif

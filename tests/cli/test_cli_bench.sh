@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# furnace bench end to end on small scenes: every registered accelerator agrees with brute force on
+# every ray set, the JSON is written whole, and bad arguments are refused.
+# usage: test_cli_bench.sh FURNACE WORK_DIR
+set -u
+furnace=$1 work=$2
+rm -rf "$work" && mkdir -p "$work"
+failures=0 passed=0
+check() { # check DESCRIPTION COMMAND...
+    local what=$1
+    shift
+    if "$@"; then passed=$((passed + 1)); else echo "FAIL: $what"; failures=$((failures + 1)); fi
+}
+
+out=$("$furnace" bench --triangles 600 --rays 2500 --builds 1 --passes 1 --quiet --json "$work/bench.json" 2>&1)
+code=$?
+echo "$out"
+check "bench exits 0 (all valid)" test $code -eq 0
+check "every row is valid" bash -c "! grep -q MISMATCH <<<\"\$1\"" _ "$out"
+check "JSON written" test -s "$work/bench.json"
+check "JSON has no invalid set" bash -c "! grep -q '\"valid\": false' '$work/bench.json'"
+for scene in sphere soup stadium cornell; do
+    check "JSON has $scene" grep -q "\"scene\": \"$scene\"" "$work/bench.json"
+done
+check "JSON has brute force as reference" grep -q '"reference": "brute"' "$work/bench.json"
+check "no temporary files" test -z "$(ls -A "$work" | grep -v '^bench.json$')"
+
+"$furnace" bench --accels octree --quiet >/dev/null 2>"$work/err"
+check "unknown accelerator is an input error" test $? -eq 1
+check "message names it" grep -q "unknown accelerator 'octree'" "$work/err"
+"$furnace" bench --scenes moon --quiet >/dev/null 2>"$work/err"
+check "unknown scene is an input error" test $? -eq 1
+"$furnace" bench --rays lots >/dev/null 2>&1
+check "bad number is a usage error" test $? -eq 2
+rm -f "$work/err"
+
+echo "$passed passed, $failures failed"
+[[ $failures -eq 0 ]]
