@@ -4,6 +4,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -190,6 +191,219 @@ static void test_unknown_name_and_stats(void **state)
     fn_context_release(ctx);
 }
 
+/* A tessellated unit sphere: triangles sharing every edge and vertex. */
+static soup make_sphere_mesh(uint32_t rings)
+{
+    uint32_t segs = 2 * rings, n = 2 * segs * rings, k = 0;
+    soup s = {malloc(n * sizeof(fn_triangle)), NULL, {0}};
+    const double pi = 3.14159265358979323846;
+    for (uint32_t i = 0; i < rings; ++i) {
+        for (uint32_t j = 0; j < segs; ++j) {
+            double t0 = pi * i / rings, t1 = pi * (i + 1) / rings;
+            double p0 = 2 * pi * j / segs, p1 = 2 * pi * (j + 1) / segs;
+#define P(t, p) fn_v3((float)(sin(t) * cos(p)), (float)cos(t), (float)(sin(t) * sin(p)))
+            fn_vec3 a = P(t0, p0), b = P(t0, p1), c = P(t1, p1), d = P(t1, p0);
+#undef P
+            if (i > 0) {
+                s.tris[k++] = (fn_triangle){a, b, c};
+            }
+            if (i < rings - 1) {
+                s.tris[k++] = (fn_triangle){a, c, d};
+            }
+        }
+    }
+    s.prims = (fn_prims){s.tris, k, NULL, 0};
+    return s;
+}
+
+/* Rays aimed exactly at shared vertices and edge midpoints of a closed mesh, from outside and from
+ * the centre: closest hit must agree with brute force (a watertight mesh may still leak at an edge
+ * with Moller-Trumbore, but then it leaks for brute force too). */
+static void check_edges_and_vertices(const char *name)
+{
+    soup s = make_sphere_mesh(24);
+    fn_context *ctx = fn_context_create();
+    fn_accel *ref, *acc;
+    assert_int_equal(fn_accel_create(ctx, "brute", &ref), FN_OK);
+    assert_int_equal(fn_accel_create(ctx, name, &acc), FN_OK);
+    assert_int_equal(fn_accel_build(ref, &s.prims), FN_OK);
+    assert_int_equal(fn_accel_build(acc, &s.prims), FN_OK);
+    fn_rng r = fn_rng_seeded(77, 3);
+    for (uint32_t i = 0; i < s.prims.ntriangles; ++i) {
+        const fn_triangle *t = &s.tris[i];
+        fn_vec3 targets[3] = {t->v0, fn_scale(fn_add(t->v0, t->v1), 0.5f), fn_scale(fn_add(t->v1, t->v2), 0.5f)};
+        for (int k = 0; k < 3; ++k) {
+            fn_vec3 origins[2] = {fn_v3(0, 0, 0), fn_scale(random_direction(&r), 3.0f)};
+            for (int o = 0; o < 2; ++o) {
+                fn_ray ray = {origins[o], fn_sub(targets[k], origins[o]), 0.0f, INFINITY};
+                fn_hit a, b;
+                bool ha = fn_accel_closest_hit(ref, &ray, &a), hb = fn_accel_closest_hit(acc, &ray, &b);
+                assert_int_equal(ha, hb);
+                if (ha) {
+                    assert_true(a.t == b.t);
+                }
+                assert_int_equal(fn_accel_any_hit(acc, &ray), ha);
+            }
+        }
+    }
+    fn_accel_release(ref);
+    fn_accel_release(acc);
+    fn_context_release(ctx);
+    free_soup(&s);
+}
+
+/* Rays that start exactly on a triangle (t = 0 is outside the open interval) in random directions. */
+static void check_rays_from_surfaces(const char *name)
+{
+    soup s = make_soup(31, 3000, 20, 0.5f);
+    fn_context *ctx = fn_context_create();
+    fn_accel *ref, *acc;
+    assert_int_equal(fn_accel_create(ctx, "brute", &ref), FN_OK);
+    assert_int_equal(fn_accel_create(ctx, name, &acc), FN_OK);
+    assert_int_equal(fn_accel_build(ref, &s.prims), FN_OK);
+    assert_int_equal(fn_accel_build(acc, &s.prims), FN_OK);
+    fn_rng r = fn_rng_seeded(5, 9);
+    for (int i = 0; i < 3000; ++i) {
+        const fn_triangle *t = &s.tris[(uint32_t)i % s.prims.ntriangles];
+        float b1 = fn_rng_float(&r), b2 = fn_rng_float(&r) * (1.0f - b1);
+        fn_vec3 p = fn_add(fn_add(fn_scale(t->v0, 1.0f - b1 - b2), fn_scale(t->v1, b1)), fn_scale(t->v2, b2));
+        fn_ray ray = {p, random_direction(&r), 0.0f, INFINITY};
+        if (i % 4 == 0) {
+            ray.dir = fn_v3(0.0f, i % 8 == 0 ? 1.0f : -1.0f, 0.0f); /* axis-parallel from a surface */
+        }
+        fn_hit a, b;
+        bool ha = fn_accel_closest_hit(ref, &ray, &a), hb = fn_accel_closest_hit(acc, &ray, &b);
+        assert_int_equal(ha, hb);
+        if (ha) {
+            assert_true(a.t == b.t);
+        }
+        assert_int_equal(fn_accel_any_hit(acc, &ray), ha);
+    }
+    fn_accel_release(ref);
+    fn_accel_release(acc);
+    fn_context_release(ctx);
+    free_soup(&s);
+}
+
+/* Slivers, degenerate triangles (collinear, repeated vertices) and exact duplicates mixed in. */
+static soup make_awkward(uint64_t seed)
+{
+    soup s = make_soup(seed, 2000, 0, 1.0f);
+    fn_rng r = fn_rng_seeded(seed, 4);
+    for (uint32_t i = 0; i < s.prims.ntriangles; i += 5) {
+        fn_triangle *t = &s.tris[i];
+        switch ((i / 5) % 4) {
+        case 0: t->v2 = fn_add(t->v0, fn_scale(fn_sub(t->v1, t->v0), 0.5f)); break;         /* collinear */
+        case 1: t->v2 = t->v1; break;                                                       /* repeated */
+        case 2: t->v2 = fn_add(t->v1, fn_v3(1e-5f * fn_rng_float(&r), 0.0f, 1e-5f)); break;  /* sliver */
+        default: if (i > 0) *t = s.tris[i - 1]; break;                                       /* duplicate */
+        }
+    }
+    return s;
+}
+
+static void scale_soup(soup *s, float k)
+{
+    for (uint32_t i = 0; i < s->prims.ntriangles; ++i) {
+        s->tris[i].v0 = fn_scale(s->tris[i].v0, k);
+        s->tris[i].v1 = fn_scale(s->tris[i].v1, k);
+        s->tris[i].v2 = fn_scale(s->tris[i].v2, k);
+    }
+    for (uint32_t i = 0; i < s->prims.nspheres; ++i) {
+        s->spheres[i].centre = fn_scale(s->spheres[i].centre, k);
+        s->spheres[i].radius *= k;
+    }
+}
+
+/* compare_with_brute's rays live in [-12, 12]^3; scaled scenes get scaled rays through a wrapper. */
+static void compare_scaled(const char *name, float k)
+{
+    soup s = make_soup(61, 4000, 40, 0.8f);
+    scale_soup(&s, k);
+    fn_context *ctx = fn_context_create();
+    fn_accel *ref, *acc;
+    assert_int_equal(fn_accel_create(ctx, "brute", &ref), FN_OK);
+    assert_int_equal(fn_accel_create(ctx, name, &acc), FN_OK);
+    assert_int_equal(fn_accel_build(ref, &s.prims), FN_OK);
+    assert_int_equal(fn_accel_build(acc, &s.prims), FN_OK);
+    fn_rng r = fn_rng_seeded(8, 8);
+    int hits = 0;
+    for (int i = 0; i < 3000; ++i) {
+        fn_ray ray = {fn_scale(random_point(&r, 12.0f), k), random_direction(&r), 0.0f, INFINITY};
+        fn_hit a, b;
+        bool ha = fn_accel_closest_hit(ref, &ray, &a), hb = fn_accel_closest_hit(acc, &ray, &b);
+        assert_int_equal(ha, hb);
+        if (ha) {
+            hits++;
+            assert_true(a.t == b.t);
+        }
+        assert_int_equal(fn_accel_any_hit(acc, &ray), ha);
+    }
+    assert_true(hits > 300);
+    fn_accel_release(ref);
+    fn_accel_release(acc);
+    fn_context_release(ctx);
+    free_soup(&s);
+}
+
+static void test_shared_edges_and_vertices(void **state)
+{
+    (void)state;
+    for (size_t t = 0; t < sizeof trees / sizeof trees[0]; ++t) {
+        check_edges_and_vertices(trees[t]);
+    }
+}
+
+static void test_rays_from_surfaces(void **state)
+{
+    (void)state;
+    for (size_t t = 0; t < sizeof trees / sizeof trees[0]; ++t) {
+        check_rays_from_surfaces(trees[t]);
+    }
+}
+
+static void test_awkward_triangles(void **state)
+{
+    (void)state;
+    for (size_t t = 0; t < sizeof trees / sizeof trees[0]; ++t) {
+        soup s = make_awkward(44);
+        compare_with_brute(&s.prims, trees[t], 45, 3000, 0.05);
+        free_soup(&s);
+    }
+}
+
+static void test_tiny_and_huge_coordinates(void **state)
+{
+    (void)state;
+    for (size_t t = 0; t < sizeof trees / sizeof trees[0]; ++t) {
+        compare_scaled(trees[t], 1e-6f);
+        compare_scaled(trees[t], 1e6f);
+    }
+}
+
+static void test_one_triangle(void **state)
+{
+    (void)state;
+    fn_triangle tri = {fn_v3(-1, -1, 2), fn_v3(1, -1, 2), fn_v3(0, 1, 2)};
+    fn_prims p = {&tri, 1, NULL, 0};
+    for (size_t t = 0; t < sizeof trees / sizeof trees[0]; ++t) {
+        fn_context *ctx = fn_context_create();
+        fn_accel *a;
+        assert_int_equal(fn_accel_create(ctx, trees[t], &a), FN_OK);
+        assert_int_equal(fn_accel_build(a, &p), FN_OK);
+        fn_ray ray = {fn_v3(0, 0, 0), fn_v3(0, 0, 1), 0.0f, INFINITY};
+        fn_hit h;
+        assert_true(fn_accel_closest_hit(a, &ray, &h));
+        assert_float_equal(h.t, 2.0f, 0.0f);
+        assert_int_equal(h.prim, 0);
+        ray.tmax = 1.5f;
+        assert_false(fn_accel_any_hit(a, &ray));
+        fn_accel_release(a);
+        fn_context_release(ctx);
+        compare_with_brute(&p, trees[t], 12, 500, 0.0);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -197,6 +411,11 @@ int main(void)
         cmocka_unit_test(test_empty_scene),
         cmocka_unit_test(test_coincident_triangles),
         cmocka_unit_test(test_unknown_name_and_stats),
+        cmocka_unit_test(test_shared_edges_and_vertices),
+        cmocka_unit_test(test_rays_from_surfaces),
+        cmocka_unit_test(test_awkward_triangles),
+        cmocka_unit_test(test_tiny_and_huge_coordinates),
+        cmocka_unit_test(test_one_triangle),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -35,7 +35,8 @@ typedef struct wide_bvh {
 
 typedef struct collapser {
     const fn_sah_tree *bin;
-    wide_bvh *w;
+    wide_node *nodes;
+    uint32_t nnodes;
     fn_accel_stats *stats;
     double inner_area, leaf_area;
 } collapser;
@@ -57,7 +58,7 @@ static void set_slot(wide_node *nd, int i, fn_bbox box, uint32_t ref, uint32_t c
 static uint32_t collapse(collapser *c, uint32_t bnode, uint32_t depth)
 {
     const fn_sah_node *bn = c->bin->nodes;
-    uint32_t index = c->w->nnodes++;
+    uint32_t index = c->nnodes++;
     uint32_t kids[WIDTH];
     int n = 0;
     if (bn[bnode].count > 0) {
@@ -86,19 +87,19 @@ static uint32_t collapse(collapser *c, uint32_t bnode, uint32_t depth)
     c->inner_area += fn_bbox_area(bn[bnode].box);
     for (int i = 0; i < WIDTH; ++i) {
         if (i >= n) {
-            set_slot(&c->w->nodes[index], i, fn_bbox_empty(), 0, 0);
+            set_slot(&c->nodes[index], i, fn_bbox_empty(), 0, 0);
             continue;
         }
         const fn_sah_node *k = &bn[kids[i]];
         if (k->count > 0) {
-            set_slot(&c->w->nodes[index], i, k->box, k->offset, k->count);
+            set_slot(&c->nodes[index], i, k->box, k->offset, k->count);
             c->stats->leaves++;
             c->leaf_area += (double)k->count * fn_bbox_area(k->box);
             c->stats->depth = depth + 1 > c->stats->depth ? depth + 1 : c->stats->depth;
             c->stats->max_leaf_prims = k->count > c->stats->max_leaf_prims ? k->count : c->stats->max_leaf_prims;
         } else {
             uint32_t child = collapse(c, kids[i], depth + 1);
-            set_slot(&c->w->nodes[index], i, k->box, child, 0);
+            set_slot(&c->nodes[index], i, k->box, child, 0);
         }
     }
     return index;
@@ -175,19 +176,18 @@ static fn_status wide_build(fn_context *ctx, const fn_prims *prims, const fn_acc
     }
     w->nprims = bin.nprims;
     if (bin.nnodes > 0) {
-        wide_bvh tmp = {scratch, 0, NULL, 0};
-        collapser c = {&bin, &tmp, stats, 0.0, 0.0};
+        collapser c = {&bin, scratch, 0, stats, 0.0, 0.0};
         collapse(&c, 0, 0);
         /* aligned_alloc wants a multiple of the alignment, which sizeof(wide_node) is. */
-        w->nodes = aligned_alloc(_Alignof(wide_node), (size_t)tmp.nnodes * sizeof *w->nodes);
+        w->nodes = aligned_alloc(_Alignof(wide_node), (size_t)c.nnodes * sizeof *w->nodes);
         if (!w->nodes) {
             free(w);
             free(scratch);
             fn_sah_tree_free(&bin);
-            return fn_fail(ctx, FN_ERROR_MEMORY, "accelerator 'bvh-wide': out of memory for %u nodes", tmp.nnodes);
+            return fn_fail(ctx, FN_ERROR_MEMORY, "accelerator 'bvh-wide': out of memory for %u nodes", c.nnodes);
         }
-        memcpy(w->nodes, scratch, (size_t)tmp.nnodes * sizeof *w->nodes);
-        w->nnodes = tmp.nnodes;
+        memcpy(w->nodes, scratch, (size_t)c.nnodes * sizeof *w->nodes);
+        w->nnodes = c.nnodes;
         double root_area = fn_bbox_area(bin.nodes[0].box);
         stats->sah_cost = root_area > 0.0 ? (c.inner_area + c.leaf_area) / root_area : (double)bin.nprims;
     }

@@ -11,10 +11,11 @@
  *   split = traversal_cost + intersection_cost (1 - b) (A_L N_L + A_R N_R) / A,
  *   b = empty_bonus when one side holds nothing, else 0;   leaf = intersection_cost N.
  * A node is split only when that is cheaper than the leaf. Against runaway duplication of
- * straddling primitives: the depth cap (max_depth, 8 + 1.3 log2 N by default as in pbrt-v3, at
- * most 64), and a cap on the references in the whole tree (max_refs N), shared out to subtrees in
- * proportion to their references: a split that would pass a node's share makes a leaf. (The SAH cost reported in the stats uses C_node = C_prim = 1 as fn_accel.h
- * says, not these constants.)
+ * straddling primitives: the depth cap (max_depth, by default 8 + 2 log2 N, at most 64; pbrt-v3's
+ * 8 + 1.3 log2 N left leaves of ~50 triangles in a 100k soup and 8x the primitive tests), and a
+ * cap of max_refs N references in the whole tree, shared out to subtrees in proportion to their
+ * references: a split that would pass a node's share makes a leaf. (The SAH cost reported in the
+ * stats uses C_node = C_prim = 1 as fn_accel.h says, not these constants.)
  *
  * Layout: 8-byte nodes in one array in depth-first order, the first child right after its parent.
  * `bits` holds the split axis in its low 2 bits (3 = leaf) and above them the second child's
@@ -85,7 +86,7 @@ static const fn_accel_param_spec kd_params[] = {
     {"traversal_cost", 1, 0, 1e6, "SAH cost of visiting an inner node (pbrt-v3: 1)"},
     {"intersection_cost", 80, 1e-6, 1e6, "SAH cost of one ray-primitive test (pbrt-v3: 80)"},
     {"empty_bonus", 0.5, 0, 1, "fraction of a split's cost waived when one side is empty (pbrt-v3: 0.5)"},
-    {"max_depth", 0, 0, KD_MAX_DEPTH, "depth cap; 0 = round(8 + 1.3 log2 N), as pbrt-v3"},
+    {"max_depth", 0, 0, KD_MAX_DEPTH, "depth cap; 0 = round(8 + 2 log2 N), at most 64"},
     {"leaf_size", 1, 1, KD_MAX_COUNT, "a node with at most this many primitives becomes a leaf unsplit"},
     {"max_refs", 8, 1, 64, "cap on primitive references in the tree, per primitive; past it nodes become leaves"},
     {NULL, 0, 0, 0, NULL},
@@ -543,7 +544,7 @@ static fn_status kd_build(fn_context *ctx, const fn_prims *prims, const fn_accel
         while (log2n < 31 && (1u << (log2n + 1)) <= n) {
             log2n++;
         }
-        max_depth = (uint32_t)lround(8.0 + 1.3 * log2n);
+        max_depth = (uint32_t)lround(8.0 + 2.0 * log2n);
     }
     b.max_depth = max_depth < KD_MAX_DEPTH ? max_depth : KD_MAX_DEPTH;
     b.leaf_size = (uint32_t)params->value[4];

@@ -1,0 +1,176 @@
+#!/usr/bin/env bash
+# furnace trace: known answers on tests/data/good-small.json, the same answers from every
+# accelerator that `furnace trace --help` lists (embree: the same primitives, t within 1e-5
+# relative, u and v within 1e-5), and bad input: exit code 1 with the file and line named, exit
+# code 2 for usage errors, and no output file left behind.
+# usage: test_cli_trace.sh FURNACE DATA_DIR WORK_DIR
+set -u
+furnace=$1 data=$2 work=$3
+rm -rf "$work" && mkdir -p "$work/out"
+failures=0 passed=0
+scene=$data/good-small.json
+
+fail() {
+    echo "FAIL: $*"
+    failures=$((failures + 1))
+}
+
+# good-small.json, in scene order: triangle 0 (-1,-1,0) (1,-1,0) (0,1,0); the mesh's two good
+# triangles at z = 1 (its two degenerate ones are dropped): 1 (0,0,1) (1,0,1) (0,1,1) and
+# 2 (1,0,1) (1,1,1) (0,1,1). No ray below hits an edge shared by two triangles (that would be a tie).
+cat >"$work/rays.txt" <<'EOF'
+# ox oy oz dx dy dz tmin tmax
+0 0 -3 0 0 1 0 inf
+0.25 0.25 5 0 0 -1 0 inf
+0.75 0.75 5 0 0 -1 0 inf
+
+0.1 0.1 5 0 0 -1 0 inf
+   # the open interval: the hit at t = 4 is outside (0, 4), then outside (4, inf)
+0.1 0.1 5 0 0 -1 0 4
+0.1 0.1 5 0 0 -1 4 inf
+5 5 -3 0 0 1 0 inf
+0 0 -3 0 0 -1 0 inf
+0 0 -3 0.05 0.1 1 0 inf
+0.25 0.25 5 0 0 -2 0 inf
+0.1 0.1 5 0 0 -1 -10 inf
+0.1 0.1 -1 0 0 1 -inf inf
+0.1 0.1 -1 0 0 1 -inf 0
+EOF
+# t prim u v, worked out by hand (u, v are the barycentrics of v1 and v2, floats printed with %.9g)
+cat >"$work/expected.txt" <<'EOF'
+3 0 0.25 0.5
+4 1 0.25 0.25
+4 2 0.5 0.25
+4 1 0.100000001 0.100000001
+miss
+5 0 0.275000006 0.550000012
+miss
+miss
+3 0 0.25 0.649999976
+2 1 0.25 0.25
+4 1 0.100000001 0.100000001
+1 0 0.275000006 0.550000012
+miss
+EOF
+sed -e 's/^miss$/miss/' -e '/^miss$/!s/.*/hit/' "$work/expected.txt" >"$work/expected-any.txt"
+
+# The accelerators the command knows, from its help: "--accel NAME ... : brute, bvh, ...".
+names=$("$furnace" trace --help | sed -n 's/.*--accel NAME.*: //p' | tr -d ',')
+if ! grep -qw brute <<<"$names"; then
+    fail "furnace trace --help lists no accelerators: '$names'"
+    names="brute bvh"
+fi
+
+# trace ACCEL OUT [ARGS...]: runs furnace trace, checks exit 0 and that OUT exists.
+trace() {
+    local accel=$1 out=$2
+    shift 2
+    local err
+    err=$("$furnace" trace "$scene" --accel "$accel" --rays "$work/rays.txt" -o "$out" --quiet "$@" 2>&1)
+    if [[ $? -ne 0 || ! -s $out ]]; then
+        fail "furnace trace --accel $accel $*: $err"
+        return 1
+    fi
+}
+
+# Embree's float arithmetic: the same primitives and misses, t within 1e-5 relative (+1e-6), u, v within 1e-5.
+close_enough() {
+    paste -d ' ' "$1" "$2" | awk '
+        function abs(x) { return x < 0 ? -x : x }
+        NF == 2 { if ($1 != $2) { bad = 1; print "  line " NR ": " $0 }; next }
+        NF == 8 {
+            if ($2 != $6 || abs($1 - $5) > 1e-5 * abs($1) + 1e-6 || abs($3 - $7) > 1e-5 || abs($4 - $8) > 1e-5) {
+                bad = 1; print "  line " NR ": " $0
+            }
+            next
+        }
+        { bad = 1; print "  line " NR ": hit against miss: " $0 }
+        END { exit bad }'
+}
+
+for accel in $names; do
+    out=$work/hits-$accel.txt
+    trace "$accel" "$out" || continue
+    if [[ $accel == embree ]]; then
+        if ! close_enough "$work/expected.txt" "$out"; then
+            fail "$accel: closest hits differ from brute force beyond the tolerance"
+            continue
+        fi
+    elif ! cmp -s "$work/expected.txt" "$out"; then
+        fail "$accel: closest hits differ from the known answers"
+        diff "$work/expected.txt" "$out" | sed 's/^/  /'
+        continue
+    fi
+    trace "$accel" "$out.any" --any-hit || continue
+    if ! cmp -s "$work/expected-any.txt" "$out.any"; then
+        fail "$accel --any-hit: differs from the known answers"
+        diff "$work/expected-any.txt" "$out.any" | sed 's/^/  /'
+        continue
+    fi
+    passed=$((passed + 1))
+done
+rm -f "$work"/hits-*
+
+# The summary line names the counts and the output.
+msg=$("$furnace" trace "$scene" --accel brute --rays "$work/rays.txt" -o "$work/out/h.txt" 2>/dev/null)
+if [[ $? -ne 0 ]] || ! grep -q "13 rays, 9 hits, brute: .*wrote $work/out/h.txt" <<<"$msg"; then
+    fail "summary line: '$msg'"
+else
+    passed=$((passed + 1))
+fi
+rm -f "$work/out/h.txt"
+
+# expect CODE REGEX ARGS...: runs furnace ARGS, checks the exit code, that stderr matches REGEX
+# (extended) and that nothing was left in the output directory (not even the temporary file).
+expect() {
+    local code=$1 regex=$2
+    shift 2
+    local err
+    err=$("$furnace" "$@" 2>&1 >/dev/null)
+    local got=$?
+    local left
+    left=$(ls -A "$work/out")
+    if [[ $got -ne $code ]] || ! grep -Eq -- "$regex" <<<"$err" || [[ -n $left ]]; then
+        fail "furnace $*"
+        echo "  exit $got (want $code); output left: '${left}'"
+        echo "  stderr: $err"
+        echo "  wanted: /$regex/"
+        rm -rf "${work:?}"/out/* "$work"/out/.[!.]* 2>/dev/null
+    else
+        passed=$((passed + 1))
+    fi
+}
+
+# A malformed line anywhere stops the run: the good lines before it leave no partial output.
+printf '0 0 -3 0 0 1 0 inf\n# fine\n0 0 -3 0 0 1 0\n' >"$work/short.txt"
+printf '0 0 -3 0 0 1 0 inf\n0 0 -3 0 x 1 0 inf\n' >"$work/word.txt"
+printf '\n0 0 -3 0 0 1 0 inf 7\n' >"$work/long.txt"
+printf '0 nan -3 0 0 1 0 inf\n' >"$work/nan.txt"
+printf '0 0 -3 0 0 inf 0 inf\n' >"$work/infdir.txt"
+printf '0 0 -3 0 0 1 0 1e39\n' >"$work/overflow.txt"
+o=(-o "$work/out/hits.txt" --quiet)
+expect 1 "short.txt:3: expected 8 values \(ox oy oz dx dy dz tmin tmax\), found 7" \
+    trace "$scene" --accel bvh --rays "$work/short.txt" "${o[@]}"
+expect 1 "word.txt:2: value 5 'x' is not a number" trace "$scene" --rays "$work/word.txt" "${o[@]}"
+expect 1 "long.txt:2: more than 8 values" trace "$scene" --rays "$work/long.txt" "${o[@]}"
+expect 1 "nan.txt:1: value 2 'nan' is not a number" trace "$scene" --rays "$work/nan.txt" "${o[@]}"
+expect 1 "infdir.txt:1: value 6 'inf': the origin and direction must be finite" \
+    trace "$scene" --rays "$work/infdir.txt" "${o[@]}"
+expect 1 "overflow.txt:1: value 8 '1e39' is out of the float range" trace "$scene" --rays "$work/overflow.txt" "${o[@]}"
+expect 1 "cannot open rays '.*no-such-rays.txt': No such file" trace "$scene" --rays "$work/no-such-rays.txt" "${o[@]}"
+expect 1 "unknown accelerator 'kd'" trace "$scene" --accel kd --rays "$work/rays.txt" "${o[@]}"
+expect 1 "accelerator 'bvh' has no parameter 'lambda'" \
+    trace "$scene" --accel bvh --accel-param lambda=3 --rays "$work/rays.txt" "${o[@]}"
+expect 1 "does-not-exist.json: cannot open scene" trace "$data/does-not-exist.json" --rays "$work/rays.txt" "${o[@]}"
+expect 1 "cannot write '$work/out/no-such-dir/hits.txt'" \
+    trace "$scene" --rays "$work/rays.txt" -o "$work/out/no-such-dir/hits.txt" --quiet
+# Usage errors.
+expect 2 "--rays is required" trace "$scene" "${o[@]}"
+expect 2 "-o/--output is required" trace "$scene" --rays "$work/rays.txt"
+expect 2 "expected exactly one scene file" trace --rays "$work/rays.txt" "${o[@]}"
+expect 2 "unknown option" trace "$scene" --rays "$work/rays.txt" --bogus "${o[@]}"
+expect 2 "invalid value 'leaf_size' for --accel-param" \
+    trace "$scene" --accel-param leaf_size --rays "$work/rays.txt" "${o[@]}"
+
+echo "$passed passed, $failures failed"
+[[ $failures -eq 0 ]]
