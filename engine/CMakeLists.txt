@@ -17,6 +17,9 @@ add_library(furnace_engine STATIC
   src/accel/accel.c
   src/accel/brute.c
   src/accel/bvh_median.c
+  src/accel/bvh_sah_build.c
+  src/accel/bvh_sah.c
+  src/accel/bvh_wide.c
   src/integrators/integrator.c
   src/integrators/path.c
   src/render/render.c

@@ -24,7 +24,7 @@ void cmd_render_usage(FILE *out)
             "      --png OUT.png      also write an sRGB PNG for viewing\n"
             "      --spp N            samples per pixel\n"
             "      --size WxH         image size in pixels\n"
-            "      --accel NAME       accelerator: brute, bvh, bvh-median\n"
+            "      --accel NAME       accelerator: brute, bvh (the fastest of ours), bvh-median, bvh-sah, bvh-wide\n"
             "      --integrator NAME  integrator: path\n"
             "      --seed N           random seed\n"
             "      --threads N        threads (default: all)\n"

@@ -1,5 +1,5 @@
-/* fn_accel.h: ray-query accelerators behind one interface, chosen by name ("brute", "bvh-median",
- * alias "bvh"). Lifecycle as in Embree: create, build (commit) over a primitive list, query,
+/* fn_accel.h: ray-query accelerators behind one interface, chosen by name (fn_accel_names(); "bvh"
+ * is the fastest of our own trees). Lifecycle as in Embree: create, build (commit) over a primitive list, query,
  * release. The primitive list must outlive the accelerator. Queries are thread-safe. */
 #ifndef FN_ACCEL_H
 #define FN_ACCEL_H

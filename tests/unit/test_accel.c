@@ -106,7 +106,7 @@ static void compare_with_brute(const fn_prims *prims, const char *name, uint64_t
     fn_context_release(ctx);
 }
 
-static const char *const trees[] = {"bvh", "bvh-median"};
+static const char *const trees[] = {"bvh", "bvh-median", "bvh-sah", "bvh-wide"};
 
 static void test_random_soups(void **state)
 {
@@ -174,7 +174,7 @@ static void test_unknown_name_and_stats(void **state)
     assert_null(a);
     assert_non_null(strstr(fn_context_error(ctx), "unknown accelerator 'octree'"));
     soup s = make_soup(5, 4096, 0, 0.3f);
-    assert_int_equal(fn_accel_create(ctx, "bvh", &a), FN_OK);
+    assert_int_equal(fn_accel_create(ctx, "bvh-median", &a), FN_OK);
     assert_int_equal(fn_accel_build(a, &s.prims), FN_OK);
     fn_accel_stats st;
     fn_accel_get_stats(a, &st);

@@ -22,14 +22,16 @@ typedef struct named_backend {
     const fn_accel_backend *backend;
 } named_backend;
 
-/* "bvh" is the default tree; it names the best tree we have. */
+/* "bvh" is the default: it names the fastest of our own trees. */
 static const named_backend registry[] = {
     {"brute", &fn_accel_brute},
-    {"bvh", &fn_accel_bvh_median},
+    {"bvh", &fn_accel_bvh_wide},
     {"bvh-median", &fn_accel_bvh_median},
+    {"bvh-sah", &fn_accel_bvh_sah},
+    {"bvh-wide", &fn_accel_bvh_wide},
 };
 
-static const char *const registry_names[] = {"brute", "bvh", "bvh-median", NULL};
+static const char *const registry_names[] = {"brute", "bvh", "bvh-median", "bvh-sah", "bvh-wide", NULL};
 
 const char *const *fn_accel_names(void) { return registry_names; }
 
@@ -54,7 +56,7 @@ fn_status fn_accel_create(fn_context *ctx, const char *name, fn_accel **out)
             return FN_OK;
         }
     }
-    return fn_fail(ctx, FN_ERROR_UNKNOWN_NAME, "unknown accelerator '%s' (known: brute, bvh, bvh-median)", name);
+    return fn_fail(ctx, FN_ERROR_UNKNOWN_NAME, "unknown accelerator '%s' (known: brute, bvh, bvh-median, bvh-sah, bvh-wide)", name);
 }
 
 fn_status fn_accel_set_param(fn_accel *a, const char *name, double value)

@@ -35,5 +35,7 @@ typedef struct fn_accel_backend {
 
 extern const fn_accel_backend fn_accel_brute;
 extern const fn_accel_backend fn_accel_bvh_median;
+extern const fn_accel_backend fn_accel_bvh_sah;
+extern const fn_accel_backend fn_accel_bvh_wide;
 
 #endif

@@ -1,7 +1,8 @@
 /* Four-wide bounding volume hierarchy (BVH4, as in Embree): the binned SAH binary tree
  * (bvh_sah_build.c) collapsed so that each node holds up to four children, whose boxes are tested
  * against the ray at once with SSE. Hit children are visited nearest first; the stack keeps each
- * child's entry distance so that children beyond the closest hit so far are skipped. */
+ * child's entry distance so that children beyond the closest hit so far are skipped. Only SSE1
+ * instructions are used, so it runs on every x86-64. nodes_visited counts wide nodes and leaves. */
 #include <stdlib.h>
 #include <string.h>
 #include <xmmintrin.h>
