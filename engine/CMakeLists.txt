@@ -20,6 +20,8 @@ add_library(furnace_engine STATIC
   src/accel/bvh_sah_build.c
   src/accel/bvh_sah.c
   src/accel/bvh_wide.c
+  src/accel/kdtree.c
+  src/accel/grid.c
   src/integrators/integrator.c
   src/integrators/path.c
   src/render/render.c

@@ -21,6 +21,8 @@ furnace_unit_test(test_film)
 furnace_unit_test(test_scene_errors)
 furnace_unit_test(test_accel)
 furnace_unit_test(test_accel_bvh)
+furnace_unit_test(test_accel_kdtree)
+furnace_unit_test(test_accel_grid)
 furnace_unit_test(test_render)
 furnace_unit_test(test_furnace)
 

@@ -13,6 +13,9 @@
 #include "commands.h"
 #include "fn_accel.h"
 #include "fn_scene.h"
+/* The library's shared temp-file-and-rename writer (film and bench use it too); it lives in the
+ * engine's private tree, which the furnace target does not put on its include path. */
+#include "../src/core/atomic_file.h"
 
 #define MAX_ACCEL_PARAMS 8
 
@@ -167,19 +170,6 @@ static const char *parse_ray(char *line, fn_ray *ray, char *buf, size_t cap)
     return NULL;
 }
 
-/* "<dir>/.<base>.tmp-<pid>": beside the target so that rename() stays on one file system. */
-static char *temp_path_for(const char *path)
-{
-    const char *slash = strrchr(path, '/');
-    size_t dirlen = slash ? (size_t)(slash - path) + 1 : 0;
-    size_t len = strlen(path) + 32;
-    char *tmp = malloc(len);
-    if (tmp) {
-        snprintf(tmp, len, "%.*s.%s.tmp-%ld", (int)dirlen, path, path + dirlen, (long)getpid());
-    }
-    return tmp;
-}
-
 static double now_seconds(void)
 {
     struct timespec ts;
@@ -192,14 +182,14 @@ typedef struct trace_totals {
     double seconds;
 } trace_totals;
 
-/* Streams rays from `in` to `out`. Returns false with a message in err on a malformed line. */
-static bool trace_file(const trace_options *o, const fn_accel *accel, FILE *in, FILE *out, trace_totals *tot,
-                       char *err, size_t cap)
+/* Streams rays from `in` to `out`; a malformed line is an input error naming the file and line. */
+static fn_status trace_stream(fn_context *ctx, const trace_options *o, const fn_accel *accel, FILE *in, FILE *out,
+                              trace_totals *tot)
 {
     char *line = NULL;
     size_t linecap = 0;
     unsigned long long lineno = 0;
-    bool ok = true;
+    fn_status st = FN_OK;
     double t0 = now_seconds();
     while (getline(&line, &linecap, in) != -1) {
         lineno++;
@@ -215,8 +205,7 @@ static bool trace_file(const trace_options *o, const fn_accel *accel, FILE *in, 
         char why[256];
         const char *bad = parse_ray(line, &ray, why, sizeof why);
         if (bad) {
-            snprintf(err, cap, "%s:%llu: %s", o->rays, lineno, bad);
-            ok = false;
+            st = fn_fail(ctx, FN_ERROR_INPUT, "%s:%llu: %s", o->rays, lineno, bad);
             break;
         }
         tot->rays++;
@@ -234,13 +223,42 @@ static bool trace_file(const trace_options *o, const fn_accel *accel, FILE *in, 
             }
         }
     }
-    if (ok && ferror(in)) {
-        snprintf(err, cap, "cannot read '%s': %s", o->rays, strerror(errno));
-        ok = false;
+    if (st == FN_OK && ferror(in)) {
+        st = fn_fail(ctx, FN_ERROR_IO, "cannot read '%s': %s", o->rays, strerror(errno));
     }
     tot->seconds = now_seconds() - t0;
     free(line);
-    return ok;
+    return st;
+}
+
+typedef struct trace_job {
+    const trace_options *o;
+    const fn_accel *accel;
+    FILE *in;
+    trace_totals tot;
+} trace_job;
+
+/* fn_write_fn: traces into the temporary file; closing it before the rename is what makes a full
+ * disk show up as an error rather than as a short file. */
+static fn_status write_hits(fn_context *ctx, const char *tmp_path, const char *path, void *user)
+{
+    trace_job *job = user;
+    FILE *out = fopen(tmp_path, "w");
+    if (!out) {
+        return fn_fail(ctx, FN_ERROR_IO, "cannot write '%s': %s", path, strerror(errno));
+    }
+    fn_status st = trace_stream(ctx, job->o, job->accel, job->in, out, &job->tot);
+    errno = 0;
+    bool flushed = fflush(out) == 0 && !ferror(out);
+    int flush_errno = errno;
+    errno = 0;
+    bool closed = fclose(out) == 0;
+    int close_errno = errno;
+    if (st == FN_OK && (!flushed || !closed)) {
+        int e = !flushed ? flush_errno : close_errno;
+        st = fn_fail(ctx, FN_ERROR_IO, "cannot write '%s': %s", path, strerror(e ? e : EIO));
+    }
+    return st;
 }
 
 int cmd_trace(int argc, char **argv)
@@ -275,61 +293,25 @@ int cmd_trace(int argc, char **argv)
         fn_context_release(ctx);
         return EXIT_RUNTIME;
     }
-    char err[1024] = "";
-    FILE *in = fopen(o.rays, "r");
-    char *tmp = NULL;
-    FILE *out = NULL;
-    trace_totals tot = {0, 0, 0.0};
-    bool ok = false;
-    const char *slash = strrchr(o.output, '/');
-    if (!in) {
-        snprintf(err, sizeof err, "cannot open rays '%s': %s", o.rays, strerror(errno));
-    } else if ((slash ? slash[1] : o.output[0]) == '\0') {
-        snprintf(err, sizeof err, "cannot write '%s': not a file name", o.output);
-    } else if (!(tmp = temp_path_for(o.output))) {
-        snprintf(err, sizeof err, "cannot write '%s': out of memory", o.output);
-    } else if (!(out = fopen(tmp, "w"))) {
-        snprintf(err, sizeof err, "cannot write '%s': %s", o.output, strerror(errno));
-    } else if (trace_file(&o, accel, in, out, &tot, err, sizeof err)) {
-        /* Close before renaming, so that a full disk shows up here and not as a short file. */
-        errno = 0;
-        bool flushed = fflush(out) == 0 && !ferror(out);
-        int flush_errno = errno;
-        errno = 0;
-        bool closed = fclose(out) == 0;
-        int close_errno = errno;
-        out = NULL;
-        if (!flushed || !closed) {
-            int e = !flushed ? flush_errno : close_errno;
-            snprintf(err, sizeof err, "cannot write '%s': %s", o.output, strerror(e ? e : EIO));
-        } else if (rename(tmp, o.output) != 0) {
-            snprintf(err, sizeof err, "cannot write '%s': rename from '%s' failed: %s", o.output, tmp,
-                     strerror(errno));
-        } else {
-            ok = true;
-        }
+    trace_job job = {&o, accel, fopen(o.rays, "r"), {0, 0, 0.0}};
+    if (!job.in) {
+        st = fn_fail(ctx, FN_ERROR_IO, "cannot open rays '%s': %s", o.rays, strerror(errno));
+    } else {
+        st = fn_write_atomically(ctx, o.output, "txt", write_hits, &job);
+        fclose(job.in);
     }
-    if (out) {
-        fclose(out);
-    }
-    if (!ok && tmp) {
-        remove(tmp); /* may not exist; nothing else to do if this fails */
-    }
-    if (in) {
-        fclose(in);
-    }
-    free(tmp);
-    if (ok && !o.quiet) {
+    if (st == FN_OK && !o.quiet) {
         fn_accel_stats as;
         fn_accel_get_stats(accel, &as);
-        printf("%s: %llu rays, %llu %s, %s: build %.3f s, trace %.3f s; wrote %s\n", o.scene, tot.rays, tot.hits,
-               o.any_hit ? "occluded" : "hits", fn_accel_name(accel), as.build_seconds, tot.seconds, o.output);
+        printf("%s: %llu rays, %llu %s, %s: build %.3f s, trace %.3f s; wrote %s\n", o.scene, job.tot.rays,
+               job.tot.hits, o.any_hit ? "occluded" : "hits", fn_accel_name(accel), as.build_seconds,
+               job.tot.seconds, o.output);
     }
-    if (!ok) {
-        fprintf(stderr, "furnace trace: %s\n", err);
+    if (st != FN_OK) {
+        fprintf(stderr, "furnace trace: %s\n", fn_context_error(ctx));
     }
     fn_accel_release(accel);
     fn_scene_release(scene);
     fn_context_release(ctx);
-    return ok ? EXIT_OK : EXIT_RUNTIME;
+    return st == FN_OK ? EXIT_OK : EXIT_RUNTIME;
 }

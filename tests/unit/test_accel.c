@@ -106,7 +106,7 @@ static void compare_with_brute(const fn_prims *prims, const char *name, uint64_t
     fn_context_release(ctx);
 }
 
-static const char *const trees[] = {"bvh", "bvh-median", "bvh-sah", "bvh-wide"};
+static const char *const trees[] = {"bvh", "bvh-median", "bvh-sah", "bvh-wide", "kdtree", "grid"};
 
 static void test_random_soups(void **state)
 {

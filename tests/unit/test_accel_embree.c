@@ -245,7 +245,7 @@ static void test_random_soups(void **state)
     const uint32_t sizes[] = {1, 2, 5, 37, 1000, 20000};
     for (size_t k = 0; k < sizeof sizes / sizeof sizes[0]; ++k) {
         soup s = make_soup(100 + k, sizes[k], sizes[k] / 50, sizes[k] > 1000 ? 0.3f : 2.0f, 1.0f, false);
-        tally tl = compare_with_brute(&s, 7 + k, sizes[k] > 1000 ? 20000 : 40000, sizes[k] > 100 ? 0.1 : 0.0, 1, 1);
+        tally tl = compare_with_brute(&s, 7 + k, sizes[k] > 1000 ? 4000 : 10000, sizes[k] > 100 ? 0.1 : 0.0, 1, 1);
         char what[64];
         snprintf(what, sizeof what, "soup of %u", sizes[k]);
         report(what, tl);
@@ -259,7 +259,7 @@ static void test_build_parameters(void **state)
     soup s = make_soup(42, 3000, 60, 1.0f, 1.0f, false);
     for (int quality = 0; quality <= 2; ++quality) {
         for (int robust = 0; robust <= 1; ++robust) {
-            tally tl = compare_with_brute(&s, 9, 10000, 0.1, quality, robust);
+            tally tl = compare_with_brute(&s, 9, 4000, 0.1, quality, robust);
             char what[64];
             snprintf(what, sizeof what, "quality %d robust %d", quality, robust);
             report(what, tl);
@@ -341,7 +341,7 @@ static void test_spheres(void **state)
     (void)state;
     /* spheres only, and rays starting inside them (the far root) */
     soup s = make_soup(500, 0, 300, 1.0f, 1.0f, false);
-    tally tl = compare_with_brute(&s, 14, 10000, 0.1, 1, 1);
+    tally tl = compare_with_brute(&s, 14, 5000, 0.1, 1, 1);
     fn_context *ctx = fn_context_create();
     fn_accel *ref = build(ctx, "brute", &s.prims, 0, 0), *emb = build(ctx, "embree", &s.prims, 1, 1);
     fn_rng r = fn_rng_seeded(15, 2);

@@ -1,7 +1,8 @@
 /* kd-tree specific differential tests against brute force: rays in and starting on split planes,
  * axis-parallel rays along box edges, primitives lying in split planes, coincident and straddling
- * primitives (the depth and reference caps must end the build), flat scenes, extreme scales, the
- * parameters, and the SAH's saving in primitive tests. */
+ * primitives (the depth and reference caps must end the build), flat scenes, extreme scales,
+ * grid-snapped scenes with rays inside split planes, the parameters, and the SAH's saving in
+ * primitive tests. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -243,6 +244,77 @@ static void test_stacked_planes(void **state)
     free(tris);
 }
 
+/* A coordinate on a grid of step q with probability 0.6, else anywhere in [lo, hi). */
+static float snapped(fn_rng *r, float lo, float hi, float q)
+{
+    float x = uniform(r, lo, hi);
+    return fn_rng_float(r) < 0.6f ? q * floorf(x / q) : x;
+}
+
+static void test_quantised_scenes(void **state)
+{
+    (void)state;
+    /* Small scenes of triangles and spheres snapped to a grid, at scales from 1e-5 to 1e5, some
+     * flat, some with repeated triangles; rays start on grid planes with zero direction
+     * components, so they often run inside split planes, where the traversal takes both sides
+     * for the whole interval and the stacked entries are not sorted by t. */
+    enum { nscenes = 40, nrays = 2000, max_tris = 400, max_spheres = 20 };
+    fn_triangle *t = malloc(max_tris * sizeof *t);
+    fn_sphere *sph = malloc(max_spheres * sizeof *sph);
+    fn_ray *rays = malloc(nrays * sizeof *rays);
+    for (int sc = 0; sc < nscenes; ++sc) {
+        fn_rng r = fn_rng_seeded(1000 + (uint64_t)sc, 7);
+        int nt = 1 + (int)(fn_rng_float(&r) * (max_tris - 1)), ns = (int)(fn_rng_float(&r) * max_spheres);
+        float scale = powf(10.0f, uniform(&r, -5.0f, 5.0f));
+        float q = scale * (fn_rng_float(&r) < 0.5f ? 0.25f : 0.5f);
+        bool flat = fn_rng_float(&r) < 0.3f;
+        int flat_axis = (int)(fn_rng_float(&r) * 3.0f) % 3;
+        for (int i = 0; i < nt; ++i) {
+            float v[3][3], c[3];
+            for (int a = 0; a < 3; ++a) {
+                c[a] = snapped(&r, -4.0f * scale, 4.0f * scale, q);
+            }
+            float size = scale * uniform(&r, 0.01f, 2.0f);
+            for (int k = 0; k < 3; ++k) {
+                for (int a = 0; a < 3; ++a) {
+                    v[k][a] = fn_rng_float(&r) < 0.3f ? c[a] : snapped(&r, c[a] - size, c[a] + size, q);
+                    if (flat && a == flat_axis) {
+                        v[k][a] = (float)(i % 3) * q;
+                    }
+                }
+            }
+            t[i] = (fn_triangle){fn_v3(v[0][0], v[0][1], v[0][2]), fn_v3(v[1][0], v[1][1], v[1][2]),
+                                 fn_v3(v[2][0], v[2][1], v[2][2])};
+            if (i > 0 && fn_rng_float(&r) < 0.05f) {
+                t[i] = t[i - 1];
+            }
+        }
+        for (int i = 0; i < ns; ++i) {
+            fn_vec3 c = fn_v3(snapped(&r, -4.0f * scale, 4.0f * scale, q), snapped(&r, -4.0f * scale, 4.0f * scale, q),
+                              snapped(&r, -4.0f * scale, 4.0f * scale, q));
+            sph[i] = (fn_sphere){c, scale * (fn_rng_float(&r) < 0.5f ? 0.5f : uniform(&r, 0.05f, 1.0f))};
+        }
+        for (int i = 0; i < nrays; ++i) {
+            fn_vec3 o = fn_v3(snapped(&r, -5.0f * scale, 5.0f * scale, q), snapped(&r, -5.0f * scale, 5.0f * scale, q),
+                              snapped(&r, -5.0f * scale, 5.0f * scale, q));
+            fn_vec3 d = lattice_direction(&r);
+            if (i % 3 == 0) {
+                /* at a vertex or a centroid */
+                const fn_triangle *g = &t[(int)(fn_rng_float(&r) * (float)nt) % nt];
+                fn_vec3 target = i % 6 == 0 ? g->v1 : fn_scale(fn_add(fn_add(g->v0, g->v1), g->v2), 1.0f / 3.0f);
+                d = fn_sub(target, o);
+            }
+            rays[i] = (fn_ray){o, d, 0.0f, i % 7 == 0 ? uniform(&r, 0.0f, 3.0f) : INFINITY};
+        }
+        fn_prims p = {t, (uint32_t)nt, sph, (uint32_t)ns};
+        param deep[] = {{"traversal_cost", 0.01}};
+        compare_rays(&p, rays, nrays, deep, sc % 2, "quantised");
+    }
+    free(rays);
+    free(sph);
+    free(t);
+}
+
 static void test_coincident_and_straddling(void **state)
 {
     (void)state;
@@ -344,7 +416,8 @@ static void test_flat_scenes(void **state)
             rays[i] = (fn_ray){o, d, 0.0f, INFINITY};
         }
         fn_prims p = {tris, n, NULL, 0};
-        int hits = compare_rays(&p, rays, nrays, NULL, 0, variant == 0 ? "flat z" : (variant == 1 ? "thin z" : "flat x"));
+        const char *what = variant == 0 ? "flat z" : (variant == 1 ? "thin z" : "flat x");
+        int hits = compare_rays(&p, rays, nrays, NULL, 0, what);
         assert_true(hits > nrays / 20);
     }
     free(rays);
@@ -431,7 +504,8 @@ static void test_params(void **state)
     a = build(ctx, "kdtree", &p, NULL, 0);
     fn_accel_get_stats(a, &st);
     assert_true(st.leaves > 100 && st.nodes == 2 * st.leaves - 1);
-    assert_true(st.depth <= 8 + 1.3 * 11 + 1);
+    /* the automatic cap: 8 + 2 log2 N with log2 N = 11 */
+    assert_true(st.depth <= 30);
     assert_true(st.sah_cost > 1.0 && st.sah_cost < n);
     assert_true(st.memory_bytes >= st.nodes * 8);
     fn_accel_release(a);
@@ -519,6 +593,7 @@ int main(void)
         cmocka_unit_test(test_split_planes_on_box_lattice),
         cmocka_unit_test(test_spheres_touching_split_planes),
         cmocka_unit_test(test_stacked_planes),
+        cmocka_unit_test(test_quantised_scenes),
         cmocka_unit_test(test_coincident_and_straddling),
         cmocka_unit_test(test_flat_scenes),
         cmocka_unit_test(test_extreme_scales),

@@ -29,9 +29,11 @@ static const named_backend registry[] = {
     {"bvh-median", &fn_accel_bvh_median},
     {"bvh-sah", &fn_accel_bvh_sah},
     {"bvh-wide", &fn_accel_bvh_wide},
+    {"kdtree", &fn_accel_kdtree},
+    {"grid", &fn_accel_grid},
 };
 
-static const char *const registry_names[] = {"brute", "bvh", "bvh-median", "bvh-sah", "bvh-wide", NULL};
+static const char *const registry_names[] = {"brute", "bvh", "bvh-median", "bvh-sah", "bvh-wide", "kdtree", "grid", NULL};
 
 const char *const *fn_accel_names(void) { return registry_names; }
 
@@ -56,7 +58,7 @@ fn_status fn_accel_create(fn_context *ctx, const char *name, fn_accel **out)
             return FN_OK;
         }
     }
-    return fn_fail(ctx, FN_ERROR_UNKNOWN_NAME, "unknown accelerator '%s' (known: brute, bvh, bvh-median, bvh-sah, bvh-wide)", name);
+    return fn_fail(ctx, FN_ERROR_UNKNOWN_NAME, "unknown accelerator '%s' (known: brute, bvh, bvh-median, bvh-sah, bvh-wide, kdtree, grid)", name);
 }
 
 fn_status fn_accel_set_param(fn_accel *a, const char *name, double value)

@@ -37,5 +37,7 @@ extern const fn_accel_backend fn_accel_brute;
 extern const fn_accel_backend fn_accel_bvh_median;
 extern const fn_accel_backend fn_accel_bvh_sah;
 extern const fn_accel_backend fn_accel_bvh_wide;
+extern const fn_accel_backend fn_accel_kdtree;
+extern const fn_accel_backend fn_accel_grid;
 
 #endif

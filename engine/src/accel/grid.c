@@ -10,7 +10,6 @@
  * points lies in despite rounding. A walk stops only once the closest hit lies a little (2^-20
  * relative) before the current cell's exit, a margin for the error of the intersection routines'
  * t; its rounding to float alone is monotone and needs none. */
-#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,7 +17,6 @@
 #include "accel_backend.h"
 
 #define MAILBOX_SIZE 64 /* a power of two: slots are keyed by prim id mod MAILBOX_SIZE */
-#define SAT_AXES 13     /* 3 box normals, the triangle normal, 9 edge-by-box-normal products */
 #define PAD_SCALE 0x1p-20
 #define EXIT_SLACK 0x1p-20
 
@@ -34,11 +32,17 @@ typedef struct grid {
     uint32_t *ids;
 } grid;
 
-/* A triangle's projections onto the separating axes; the box half-size is the same for every
- * cell, so the box's projected radius per axis is too. */
+/* A triangle's separating axes (Akenine-Moller 2001) other than the box normals, which the cell
+ * range of its bounding box already satisfies: its normal and the nine unit_j x edge_i. Each
+ * test reads lo <= axis . centre <= hi for a cell's centre: every cell has the same half-size,
+ * so lo and hi, the triangle's projection widened by the box's projected radius, are fixed per
+ * triangle. Axes 0 .. ROW_AXES-1 have an x term and clip a row of cells along x; the rest
+ * (unit_x x edge) have none and clip the rows of a z-slab along y. */
+#define ROW_AXES 7
+#define SAT_AXES 10
 typedef struct tri_axes {
     double axis[SAT_AXES][3];
-    double pmin[SAT_AXES], pmax[SAT_AXES], rad[SAT_AXES];
+    double lo[SAT_AXES], hi[SAT_AXES];
 } tri_axes;
 
 static const fn_accel_param_spec grid_params[] = {
@@ -129,39 +133,35 @@ static void setup_triangle(const grid *g, const fn_triangle *tri, tri_axes *ta)
             e[i][j] = v[(i + 1) % 3][j] - v[i][j];
         }
     }
-    int k = 0;
-    for (int j = 0; j < 3; ++j, ++k) {
-        ta->axis[k][0] = j == 0;
-        ta->axis[k][1] = j == 1;
-        ta->axis[k][2] = j == 2;
-    }
-    ta->axis[k][0] = e[0][1] * e[1][2] - e[0][2] * e[1][1];
-    ta->axis[k][1] = e[0][2] * e[1][0] - e[0][0] * e[1][2];
-    ta->axis[k][2] = e[0][0] * e[1][1] - e[0][1] * e[1][0];
-    k++;
+    double(*ax)[3] = ta->axis;
+    ax[0][0] = e[0][1] * e[1][2] - e[0][2] * e[1][1];
+    ax[0][1] = e[0][2] * e[1][0] - e[0][0] * e[1][2];
+    ax[0][2] = e[0][0] * e[1][1] - e[0][1] * e[1][0];
     for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j, ++k) {
-            /* unit_j x e_i */
-            double u[3] = {j == 0, j == 1, j == 2};
-            ta->axis[k][0] = u[1] * e[i][2] - u[2] * e[i][1];
-            ta->axis[k][1] = u[2] * e[i][0] - u[0] * e[i][2];
-            ta->axis[k][2] = u[0] * e[i][1] - u[1] * e[i][0];
-        }
+        const double *f = e[i];
+        /* unit_y x f, unit_z x f, unit_x x f */
+        ax[1 + i][0] = f[2];
+        ax[1 + i][1] = 0.0;
+        ax[1 + i][2] = -f[0];
+        ax[4 + i][0] = -f[1];
+        ax[4 + i][1] = f[0];
+        ax[4 + i][2] = 0.0;
+        ax[7 + i][0] = 0.0;
+        ax[7 + i][1] = -f[2];
+        ax[7 + i][2] = f[1];
     }
-    for (k = 0; k < SAT_AXES; ++k) {
-        const double *ax = ta->axis[k];
-        double lo = INFINITY, hi = -INFINITY;
+    for (int k = 0; k < SAT_AXES; ++k) {
+        double lo = INFINITY, hi = -INFINITY, rad = 0.0;
         for (int i = 0; i < 3; ++i) {
-            double p = ax[0] * v[i][0] + ax[1] * v[i][1] + ax[2] * v[i][2];
-            lo = fmin(lo, p);
-            hi = fmax(hi, p);
+            double p = ax[k][0] * v[i][0] + ax[k][1] * v[i][1] + ax[k][2] * v[i][2];
+            lo = p < lo ? p : lo;
+            hi = p > hi ? p : hi;
         }
-        ta->pmin[k] = lo;
-        ta->pmax[k] = hi;
-        ta->rad[k] = 0.0;
         for (int j = 0; j < 3; ++j) {
-            ta->rad[k] += (0.5 * g->cell[j] + g->pad) * fabs(ax[j]);
+            rad += (0.5 * g->cell[j] + g->pad) * fabs(ax[k][j]);
         }
+        ta->lo[k] = lo - rad;
+        ta->hi[k] = hi + rad;
     }
 }
 
@@ -174,12 +174,13 @@ static int32_t cell_of(const grid *g, double x, int axis)
     return i > g->res[axis] - 1 ? g->res[axis] - 1 : (int32_t)i;
 }
 
-/* Narrows [*x0, *x1] (cell indices along x) to the cells whose centre X has lo <= a X <= hi. */
-static void clip_row(const grid *g, double a, double lo, double hi, double *x0, double *x1)
+/* Narrows [*i0, *i1] (cell indices along `axis`) to the cells whose centre coordinate X has
+ * lo <= a X <= hi. A NaN narrows nothing. */
+static void clip_cells(const grid *g, int axis, double a, double lo, double hi, double *i0, double *i1)
 {
     if (a == 0.0) {
         if (lo > 0.0 || hi < 0.0) {
-            *x1 = -1.0;
+            *i1 = -1.0;
         }
         return;
     }
@@ -189,43 +190,24 @@ static void clip_row(const grid *g, double a, double lo, double hi, double *x0, 
         xa = xb;
         xb = t;
     }
-    /* X = lo + (x + 0.5) cell; the tolerance can only admit a cell, never drop one */
+    /* X = lo + (i + 0.5) cell; the tolerance can only admit a cell, never drop one */
     const double tol = 1e-6;
-    *x0 = fmax(*x0, ceil((xa - g->lo[0]) * g->inv_cell[0] - 0.5 - tol));
-    *x1 = fmin(*x1, floor((xb - g->lo[0]) * g->inv_cell[0] - 0.5 + tol));
-}
-
-/* The cells of one row (y, z fixed) that a triangle overlaps. Each separating-axis inequality
- * pmin - rad <= axis . centre <= pmax + rad is linear in the centre's x, so testing every cell of
- * the row reduces to intersecting one interval per axis. A degenerate axis (zero vector) never
- * separates, which keeps the test conservative for degenerate triangles. */
-static void triangle_row(const grid *g, const tri_axes *ta, double cy, double cz, double *x0, double *x1)
-{
-    for (int k = 0; k < SAT_AXES && *x0 <= *x1; ++k) {
-        const double *ax = ta->axis[k];
-        double base = ax[1] * cy + ax[2] * cz;
-        clip_row(g, ax[0], ta->pmin[k] - ta->rad[k] - base, ta->pmax[k] + ta->rad[k] - base, x0, x1);
+    double c0 = ceil((xa - g->lo[axis]) * g->inv_cell[axis] - 0.5 - tol);
+    double c1 = floor((xb - g->lo[axis]) * g->inv_cell[axis] - 0.5 + tol);
+    if (c0 > *i0) {
+        *i0 = c0;
     }
-}
-
-/* The cells of one row that a sphere overlaps, by the sphere-box distance: the distance in y and
- * z leaves sqrt(w2) to reach along x. */
-static void sphere_row(const grid *g, const fn_sphere *s, double cy, double cz, double *x0, double *x1)
-{
-    double dy = fabs(dget(s->centre, 1) - cy) - (0.5 * g->cell[1] + g->pad);
-    double dz = fabs(dget(s->centre, 2) - cz) - (0.5 * g->cell[2] + g->pad);
-    double r = s->radius;
-    double w2 = r * r - (dy > 0.0 ? dy * dy : 0.0) - (dz > 0.0 ? dz * dz : 0.0);
-    if (!(w2 >= 0.0)) {
-        *x1 = -1.0;
-        return;
+    if (c1 < *i1) {
+        *i1 = c1;
     }
-    double reach = 0.5 * g->cell[0] + g->pad + sqrt(w2), sx = s->centre.x;
-    clip_row(g, 1.0, sx - reach, sx + reach, x0, x1);
 }
 
 /* Visits every cell that prim overlaps: counts it (ids == NULL) or lists it. In the fill pass
- * start[c] is the end of cell c's list and moves down to its beginning. */
+ * start[c] is the end of cell c's list and moves down to its beginning. Triangles: the
+ * separating-axis inequalities are linear in a cell centre's coordinates, so instead of testing
+ * each cell, each z-slab's rows and each row's cells are clipped to an interval, one axis at a
+ * time. Spheres: the sphere-box distance, split the same way (what z leaves of r^2 bounds y, and
+ * what y leaves bounds x). */
 static void bin_prim(const grid *g, const fn_prims *p, uint32_t prim, uint32_t *start, uint32_t *ids)
 {
     fn_bbox b = prim_bounds(p, prim);
@@ -240,15 +222,47 @@ static void bin_prim(const grid *g, const fn_prims *p, uint32_t prim, uint32_t *
         setup_triangle(g, &p->triangles[prim], &ta);
     }
     const fn_sphere *s = is_tri ? NULL : &p->spheres[prim - p->ntriangles];
+    double r2 = s ? (double)s->radius * s->radius : 0.0;
+    double h[3];
+    for (int a = 0; a < 3; ++a) {
+        h[a] = 0.5 * g->cell[a] + g->pad;
+    }
     for (int32_t z = i0[2]; z <= i1[2]; ++z) {
         double cz = g->lo[2] + (z + 0.5) * g->cell[2];
-        for (int32_t y = i0[1]; y <= i1[1]; ++y) {
+        double y0 = i0[1], y1 = i1[1], wz2 = 0.0;
+        if (is_tri) {
+            for (int k = ROW_AXES; k < SAT_AXES; ++k) {
+                double base = ta.axis[k][2] * cz;
+                clip_cells(g, 1, ta.axis[k][1], ta.lo[k] - base, ta.hi[k] - base, &y0, &y1);
+            }
+        } else {
+            double dz = fabs(dget(s->centre, 2) - cz) - h[2];
+            wz2 = r2 - (dz > 0.0 ? dz * dz : 0.0);
+            if (!(wz2 >= 0.0)) {
+                continue;
+            }
+            double reach = h[1] + sqrt(wz2);
+            clip_cells(g, 1, 1.0, s->centre.y - reach, s->centre.y + reach, &y0, &y1);
+        }
+        if (!(y0 <= y1)) {
+            continue;
+        }
+        for (int32_t y = (int32_t)y0; y <= (int32_t)y1; ++y) {
             double cy = g->lo[1] + (y + 0.5) * g->cell[1];
             double x0 = i0[0], x1 = i1[0];
             if (is_tri) {
-                triangle_row(g, &ta, cy, cz, &x0, &x1);
+                for (int k = 0; k < ROW_AXES && x0 <= x1; ++k) {
+                    double base = ta.axis[k][1] * cy + ta.axis[k][2] * cz;
+                    clip_cells(g, 0, ta.axis[k][0], ta.lo[k] - base, ta.hi[k] - base, &x0, &x1);
+                }
             } else {
-                sphere_row(g, s, cy, cz, &x0, &x1);
+                double dy = fabs(dget(s->centre, 1) - cy) - h[1];
+                double w2 = wz2 - (dy > 0.0 ? dy * dy : 0.0);
+                if (!(w2 >= 0.0)) {
+                    continue;
+                }
+                double reach = h[0] + sqrt(w2);
+                clip_cells(g, 0, 1.0, s->centre.x - reach, s->centre.x + reach, &x0, &x1);
             }
             if (!(x0 <= x1)) {
                 continue;
@@ -263,6 +277,45 @@ static void bin_prim(const grid *g, const fn_prims *p, uint32_t prim, uint32_t *
             }
         }
     }
+}
+
+static int compare_u64(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : (x > y ? 1 : 0);
+}
+
+/* Spreads the low 10 bits of x to every third bit. */
+static uint32_t spread_bits(uint32_t x)
+{
+    x &= 0x3ffu;
+    x = (x | x << 16) & 0x030000ffu;
+    x = (x | x << 8) & 0x0300f00fu;
+    x = (x | x << 4) & 0x030c30c3u;
+    x = (x | x << 2) & 0x09249249u;
+    return x;
+}
+
+/* Primitive ids in Morton order of the cell holding their bounding-box centre (the key in the
+ * high 32 bits, cells coarsened to at most 1024 per axis), so that binning stays within a
+ * cache-sized neighbourhood instead of missing the cache on every cell of every primitive. */
+static void spatial_order(const grid *g, const fn_prims *p, uint64_t *keys)
+{
+    int shift = 0;
+    int32_t finest = g->res[0] > g->res[1] ? g->res[0] : g->res[1];
+    finest = finest > g->res[2] ? finest : g->res[2];
+    while (((finest - 1) >> shift) >= 1024) {
+        shift++;
+    }
+    uint32_t n = fn_prims_count(p);
+    for (uint32_t i = 0; i < n; ++i) {
+        fn_vec3 c = fn_bbox_centre(prim_bounds(p, i));
+        uint32_t x = (uint32_t)cell_of(g, c.x, 0) >> shift, y = (uint32_t)cell_of(g, c.y, 1) >> shift,
+                 z = (uint32_t)cell_of(g, c.z, 2) >> shift;
+        uint64_t key = spread_bits(x) | spread_bits(y) << 1 | spread_bits(z) << 2;
+        keys[i] = key << 32 | i;
+    }
+    qsort(keys, n, sizeof *keys, compare_u64);
 }
 
 static void grid_release(void *impl)
@@ -320,14 +373,17 @@ static fn_status grid_build(fn_context *ctx, const fn_prims *prims, const fn_acc
     g->box = (fn_bbox){fn_v3(lo[0], lo[1], lo[2]), fn_v3(hi[0], hi[1], hi[2])};
     g->ncells = (uint32_t)g->res[0] * (uint32_t)g->res[1] * (uint32_t)g->res[2];
     g->start = calloc((size_t)g->ncells + 1, sizeof *g->start);
-    if (!g->start) {
+    uint64_t *order = malloc((size_t)n * sizeof *order);
+    if (!g->start || !order) {
         uint32_t cells = g->ncells;
         grid_release(g);
+        free(order);
         return fn_fail(ctx, FN_ERROR_MEMORY, "out of memory building a grid of %u cells over %u primitives", cells,
                        n);
     }
+    spatial_order(g, prims, order);
     for (uint32_t i = 0; i < n; ++i) {
-        bin_prim(g, prims, i, g->start, NULL);
+        bin_prim(g, prims, (uint32_t)order[i], g->start, NULL);
     }
     /* Counts to list ends; cells cannot hold more than n each, so only the total can overflow. */
     uint64_t total = 0;
@@ -343,6 +399,7 @@ static fn_status grid_build(fn_context *ctx, const fn_prims *prims, const fn_acc
     if (total > UINT32_MAX - 1u) {
         uint32_t cells = g->ncells;
         grid_release(g);
+        free(order);
         return fn_fail(ctx, FN_ERROR_MEMORY, "grid: %llu cell entries over %u cells exceed the 32-bit index",
                        (unsigned long long)total, cells);
     }
@@ -351,13 +408,15 @@ static fn_status grid_build(fn_context *ctx, const fn_prims *prims, const fn_acc
     if (!g->ids) {
         uint32_t cells = g->ncells;
         grid_release(g);
+        free(order);
         return fn_fail(ctx, FN_ERROR_MEMORY, "out of memory building a grid of %u cells over %u primitives", cells,
                        n);
     }
-    /* Backwards, so that each cell lists its primitives in increasing order. */
+    /* Backwards, so that each cell lists its primitives in the binning order. */
     for (uint32_t i = n; i-- > 0;) {
-        bin_prim(g, prims, i, g->start, g->ids);
+        bin_prim(g, prims, (uint32_t)order[i], g->start, g->ids);
     }
+    free(order);
     stats->nodes = g->ncells;
     stats->leaves = nonempty;
     stats->depth = 0;

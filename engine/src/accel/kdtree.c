@@ -24,8 +24,8 @@
  *
  * Traversal: front to back with an explicit stack (pbrt-v3; Havran's TA_B), the parametric
  * intervals in double. Every hit a leaf yields is kept: it comes from the same fn_prims_intersect
- * brute force uses, with tmax the best so far. The walk ends once the best hit lies before the
- * entry of the next node. Split-plane distances are widened by a relative KD_SLACK so that the
+ * brute force uses, with tmax the best so far; a node whose entry lies beyond the best hit is
+ * skipped. Split-plane distances are widened by a relative KD_SLACK so that the
  * near and far intervals overlap: a hit on (or rounded across) a split plane is not lost, and the
  * result matches brute force bit for bit in t. */
 #include <math.h>
@@ -92,6 +92,7 @@ static const fn_accel_param_spec kd_params[] = {
     {NULL, 0, 0, 0, NULL},
 };
 
+/* Grows an array to hold `need` elements, doubling; on failure clears *ok and keeps p. */
 static void *grow(void *p, size_t *cap, size_t need, size_t elem, bool *ok)
 {
     if (need <= *cap) {
@@ -109,8 +110,6 @@ static void *grow(void *p, size_t *cap, size_t need, size_t elem, bool *ok)
     *cap = n;
     return q;
 }
-
-static float vget(fn_vec3 v, int axis) { return axis == 0 ? v.x : (axis == 1 ? v.y : v.z); }
 
 static void vset(fn_vec3 *v, int axis, float x)
 {
@@ -178,7 +177,7 @@ static fn_bbox clip_triangle(const fn_triangle *tri, fn_bbox box)
     }
     int n = 3, cur = 0;
     for (int axis = 0; axis < 3 && n > 0; ++axis) {
-        double lo = vget(box.lo, axis), hi = vget(box.hi, axis);
+        double lo = fn_vget(box.lo, axis), hi = fn_vget(box.hi, axis);
         double pad = 1e-12 * (fabs(lo) + fabs(hi));
         for (int side = 0; side < 2 && n > 0; ++side) {
             double plane = side == 0 ? lo - pad : hi + pad;
@@ -348,7 +347,7 @@ static double split_cost(const builder *b, double pl, double pr, uint32_t nl, ui
 static void sweep_axis(const builder *b, const uint64_t *ev, size_t nev, uint32_t n, fn_bbox box, int axis,
                        kd_split *best)
 {
-    double lo = vget(box.lo, axis), hi = vget(box.hi, axis);
+    double lo = fn_vget(box.lo, axis), hi = fn_vget(box.hi, axis);
     double d[3] = {(double)box.hi.x - box.lo.x, (double)box.hi.y - box.lo.y, (double)box.hi.z - box.lo.z};
     double d1 = d[(axis + 1) % 3], d2 = d[(axis + 2) % 3];
     double inv_area = 1.0 / box_area(box);
@@ -433,13 +432,13 @@ static void build_node(builder *b, size_t begin, uint32_t n, size_t top, fn_bbox
         return;
     }
     for (int axis = 0; axis < 3; ++axis) {
-        if (!(vget(box.hi, axis) > vget(box.lo, axis))) {
+        if (!(fn_vget(box.hi, axis) > fn_vget(box.lo, axis))) {
             continue;
         }
         size_t nev = 0;
         for (uint32_t i = 0; i < n; ++i) {
             const kd_ref *r = &b->refs[begin + i];
-            float lo = vget(r->box.lo, axis), hi = vget(r->box.hi, axis);
+            float lo = fn_vget(r->box.lo, axis), hi = fn_vget(r->box.hi, axis);
             if (lo == hi) {
                 b->keys[nev++] = event_key(lo, EV_PLANAR);
             } else {
@@ -471,7 +470,7 @@ static void build_node(builder *b, size_t begin, uint32_t n, size_t top, fn_bbox
     uint32_t nl = 0, nr = 0;
     for (uint32_t i = 0; i < n; ++i) {
         kd_ref ref = b->refs[begin + i];
-        float lo = vget(ref.box.lo, axis), hi = vget(ref.box.hi, axis);
+        float lo = fn_vget(ref.box.lo, axis), hi = fn_vget(ref.box.hi, axis);
         bool left, right;
         if (lo == s && hi == s) {
             left = best.planar_left;
@@ -610,14 +609,14 @@ static bool traverse(const kdtree *t, const fn_prims *prims, const fn_ray *ray, 
     bool found = false;
     uint64_t visited = 0, tested = 0;
     for (;;) {
-        /* Nothing ahead can be nearer than the hit in hand. */
-        if (found && (double)r.tmax < t0) {
-            break;
-        }
         const kd_node *nd = &t->nodes[node];
-        visited++;
         uint32_t axis = nd->bits & 3u;
-        if (axis != KD_LEAF) {
+        /* A node wholly beyond the hit in hand is skipped, not the whole stack: the stacked
+         * intervals overlap (a ray in a split plane takes both sides for its whole interval,
+         * and the slack widens the rest), so their entries are not sorted. */
+        bool skip = found && (double)r.tmax < t0;
+        visited += skip ? 0u : 1u;
+        if (!skip && axis != KD_LEAF) {
             uint32_t below = node + 1, above = nd->bits >> 2;
             double s = nd->u.split, o = org[axis], d = dir[axis];
             if (d == 0.0) {
@@ -650,7 +649,7 @@ static bool traverse(const kdtree *t, const fn_prims *prims, const fn_ray *ray, 
                 t0 = far_t0;
                 continue;
             }
-        } else {
+        } else if (!skip) {
             uint32_t count = nd->bits >> 2;
             const uint32_t *ids = t->prim_ids + nd->u.offset;
             for (uint32_t i = 0; i < count; ++i) {

@@ -29,7 +29,8 @@ static fn_rgb direct_light(const fn_integrator *integ, const fn_scene *scene, co
     }
     fn_vec3 wi = fn_scale(to_light, 1.0f / sqrtf(dist2));
     fn_rgb le = fn_material_emitted(fn_scene_prim_material(scene, ls.prim), ls.n, fn_neg(wi));
-    fn_rgb f = fn_material_eval(mat, sp->n, wo, wi);
+    fn_shading sh = {sp->p, sp->n};
+    fn_rgb f = fn_material_eval(mat, &sh, wo, wi);
     if (fn_rgb_is_black(le) || fn_rgb_is_black(f)) {
         return black;
     }
@@ -73,9 +74,10 @@ static fn_rgb path_radiance(const fn_integrator *integ, const fn_scene *scene, c
         fn_rgb direct = direct_light(integ, scene, accel, &sp, mat, wo, rng, counters);
         radiance = fn_rgb_add(radiance, fn_rgb_mul(throughput, direct));
 
-        float u1 = fn_rng_float(rng), u2 = fn_rng_float(rng);
+        float uc = fn_rng_float(rng), u1 = fn_rng_float(rng), u2 = fn_rng_float(rng);
         fn_bsdf_sample bs;
-        if (!fn_material_sample(mat, sp.n, wo, u1, u2, &bs)) {
+        fn_shading sh = {sp.p, sp.n};
+        if (!fn_material_sample(mat, &sh, wo, uc, u1, u2, &bs)) {
             break;
         }
         throughput = fn_rgb_mul(throughput, bs.weight);

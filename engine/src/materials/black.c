@@ -1,22 +1,23 @@
 /* The black body of a pure emitter: it reflects nothing. */
 #include "material_model.h"
 
-static fn_rgb black_eval(const fn_material *m, fn_vec3 n, fn_vec3 wo, fn_vec3 wi)
+static fn_rgb black_eval(const fn_material *m, const fn_shading *sh, fn_vec3 wo, fn_vec3 wi)
 {
-    (void)m, (void)n, (void)wo, (void)wi;
+    (void)m, (void)sh, (void)wo, (void)wi;
     return fn_rgb3(0.0f, 0.0f, 0.0f);
 }
 
-static float black_pdf(const fn_material *m, fn_vec3 n, fn_vec3 wo, fn_vec3 wi)
+static float black_pdf(const fn_material *m, const fn_shading *sh, fn_vec3 wo, fn_vec3 wi)
 {
-    (void)m, (void)n, (void)wo, (void)wi;
+    (void)m, (void)sh, (void)wo, (void)wi;
     return 0.0f;
 }
 
-static bool black_sample(const fn_material *m, fn_vec3 n, fn_vec3 wo, float u1, float u2, fn_bsdf_sample *s)
+static bool black_sample(const fn_material *m, const fn_shading *sh, fn_vec3 wo, float uc, float u1, float u2,
+                         fn_bsdf_sample *s)
 {
-    (void)m, (void)n, (void)wo, (void)u1, (void)u2, (void)s;
+    (void)m, (void)sh, (void)wo, (void)uc, (void)u1, (void)u2, (void)s;
     return false;
 }
 
-const fn_bsdf_model fn_model_black = {"emission", black_eval, black_pdf, black_sample};
+const fn_bsdf_model fn_model_black = {"emission", black_eval, black_pdf, black_sample, false, NULL};

@@ -3,17 +3,19 @@
 #include "fn_sampling.h"
 #include "material_model.h"
 
-static fn_rgb lambert_eval(const fn_material *m, fn_vec3 n, fn_vec3 wo, fn_vec3 wi)
+static fn_rgb lambert_eval(const fn_material *m, const fn_shading *sh, fn_vec3 wo, fn_vec3 wi)
 {
+    fn_vec3 n = sh->n;
     if (fn_dot(n, wo) * fn_dot(n, wi) <= 0.0f) {
         return fn_rgb3(0.0f, 0.0f, 0.0f);
     }
     return fn_rgb_scale(m->albedo, FN_INV_PI);
 }
 
-static float lambert_pdf(const fn_material *m, fn_vec3 n, fn_vec3 wo, fn_vec3 wi)
+static float lambert_pdf(const fn_material *m, const fn_shading *sh, fn_vec3 wo, fn_vec3 wi)
 {
     (void)m;
+    fn_vec3 n = sh->n;
     float cos_o = fn_dot(n, wo), cos_i = fn_dot(n, wi);
     if (cos_o * cos_i <= 0.0f) {
         return 0.0f;
@@ -21,8 +23,11 @@ static float lambert_pdf(const fn_material *m, fn_vec3 n, fn_vec3 wo, fn_vec3 wi
     return fn_pdf_cosine_hemisphere(fabsf(cos_i));
 }
 
-static bool lambert_sample(const fn_material *m, fn_vec3 n, fn_vec3 wo, float u1, float u2, fn_bsdf_sample *s)
+static bool lambert_sample(const fn_material *m, const fn_shading *sh, fn_vec3 wo, float uc, float u1, float u2,
+                           fn_bsdf_sample *s)
 {
+    (void)uc;
+    fn_vec3 n = sh->n;
     fn_vec3 side = fn_dot(n, wo) < 0.0f ? fn_neg(n) : n;
     fn_vec3 local = fn_sample_cosine_hemisphere(u1, u2);
     if (!(local.z > 0.0f)) {
@@ -32,7 +37,8 @@ static bool lambert_sample(const fn_material *m, fn_vec3 n, fn_vec3 wo, float u1
     s->pdf = fn_pdf_cosine_hemisphere(local.z);
     /* f cos / pdf = (albedo / pi) cos / (cos / pi) */
     s->weight = m->albedo;
+    s->delta = false;
     return true;
 }
 
-const fn_bsdf_model fn_model_lambert = {"diffuse", lambert_eval, lambert_pdf, lambert_sample};
+const fn_bsdf_model fn_model_lambert = {"diffuse", lambert_eval, lambert_pdf, lambert_sample, false, NULL};

@@ -1,4 +1,5 @@
 /* Materials: lookup of the BSDF model by name, validation, and emission. */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -27,8 +28,13 @@ fn_status fn_material_create(fn_context *ctx, const fn_material_desc *desc, fn_m
         }
     }
     if (!model) {
-        return fn_fail(ctx, FN_ERROR_UNKNOWN_NAME, "unknown material type '%s' (known: diffuse, emission)",
-                       desc->model ? desc->model : "(null)");
+        char known[256] = "";
+        for (size_t i = 0; i < sizeof models / sizeof models[0]; ++i) {
+            size_t len = strlen(known);
+            snprintf(known + len, sizeof known - len, "%s%s", i ? ", " : "", models[i]->name);
+        }
+        return fn_fail(ctx, FN_ERROR_UNKNOWN_NAME, "unknown material type '%s' (known: %s)",
+                       desc->model ? desc->model : "(null)", known);
     }
     if (model == &fn_model_lambert && !rgb_in_unit_range(desc->albedo)) {
         return fn_fail(ctx, FN_ERROR_INPUT, "albedo (%g, %g, %g) must lie in [0, 1]", (double)desc->albedo.r,
@@ -46,6 +52,15 @@ fn_status fn_material_create(fn_context *ctx, const fn_material_desc *desc, fn_m
     m->albedo = model == &fn_model_lambert ? desc->albedo : fn_rgb3(0.0f, 0.0f, 0.0f);
     m->emission = desc->emission;
     m->two_sided_emission = desc->two_sided_emission;
+    m->specular = desc->specular;
+    m->roughness = desc->roughness;
+    m->ior = desc->ior;
+    m->exponent = desc->exponent;
+    char err[256] = "";
+    if (model->validate && !model->validate(m, err, sizeof err)) {
+        free(m);
+        return fn_fail(ctx, FN_ERROR_INPUT, "%s", err);
+    }
     *out = m;
     return FN_OK;
 }
@@ -54,20 +69,23 @@ void fn_material_release(fn_material *m) { free(m); }
 
 const char *fn_material_model(const fn_material *m) { return m->model->name; }
 
-fn_rgb fn_material_eval(const fn_material *m, fn_vec3 n, fn_vec3 wo, fn_vec3 wi)
+fn_rgb fn_material_eval(const fn_material *m, const fn_shading *sh, fn_vec3 wo, fn_vec3 wi)
 {
-    return m->model->eval(m, n, wo, wi);
+    return m->model->eval(m, sh, wo, wi);
 }
 
-float fn_material_pdf(const fn_material *m, fn_vec3 n, fn_vec3 wo, fn_vec3 wi)
+float fn_material_pdf(const fn_material *m, const fn_shading *sh, fn_vec3 wo, fn_vec3 wi)
 {
-    return m->model->pdf(m, n, wo, wi);
+    return m->model->pdf(m, sh, wo, wi);
 }
 
-bool fn_material_sample(const fn_material *m, fn_vec3 n, fn_vec3 wo, float u1, float u2, fn_bsdf_sample *s)
+bool fn_material_sample(const fn_material *m, const fn_shading *sh, fn_vec3 wo, float uc, float u1, float u2,
+                        fn_bsdf_sample *s)
 {
-    return m->model->sample(m, n, wo, u1, u2, s);
+    return m->model->sample(m, sh, wo, uc, u1, u2, s);
 }
+
+bool fn_material_is_specular(const fn_material *m) { return m->model->specular; }
 
 fn_rgb fn_material_emitted(const fn_material *m, fn_vec3 n, fn_vec3 w)
 {

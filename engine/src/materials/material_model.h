@@ -2,6 +2,8 @@
 #ifndef FN_MATERIAL_MODEL_H
 #define FN_MATERIAL_MODEL_H
 
+#include <stddef.h>
+
 #include "fn_material.h"
 
 struct fn_material {
@@ -9,13 +11,22 @@ struct fn_material {
     fn_rgb albedo;
     fn_rgb emission;
     bool two_sided_emission;
+    fn_rgb specular;
+    float roughness;
+    float ior;
+    float exponent;
 };
 
 typedef struct fn_bsdf_model {
     const char *name;
-    fn_rgb (*eval)(const fn_material *m, fn_vec3 n, fn_vec3 wo, fn_vec3 wi);
-    float (*pdf)(const fn_material *m, fn_vec3 n, fn_vec3 wo, fn_vec3 wi);
-    bool (*sample)(const fn_material *m, fn_vec3 n, fn_vec3 wo, float u1, float u2, fn_bsdf_sample *s);
+    fn_rgb (*eval)(const fn_material *m, const fn_shading *sh, fn_vec3 wo, fn_vec3 wi);
+    float (*pdf)(const fn_material *m, const fn_shading *sh, fn_vec3 wo, fn_vec3 wi);
+    bool (*sample)(const fn_material *m, const fn_shading *sh, fn_vec3 wo, float uc, float u1, float u2,
+                   fn_bsdf_sample *s);
+    bool specular; /* only delta lobes */
+    /* Checks the model's parameters and fills defaults; NULL when it has none. On failure writes a
+     * message into err. */
+    bool (*validate)(fn_material *m, char *err, size_t errlen);
 } fn_bsdf_model;
 
 extern const fn_bsdf_model fn_model_lambert;

@@ -211,7 +211,7 @@ static fn_status parse_material(loader *ld, const char *name, json_t *m)
     if (st != FN_OK) {
         return st;
     }
-    fn_material_desc desc = {type, fn_rgb3(0, 0, 0), fn_rgb3(0, 0, 0), false};
+    fn_material_desc desc = {.model = type};
     if (strcmp(type, "diffuse") == 0) {
         static const char *const keys[] = {"type", "albedo", "emission", "two_sided", NULL};
         st = check_keys(ld, m, field, keys);
