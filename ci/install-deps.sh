@@ -6,6 +6,7 @@ packages=(
     cmake make gcc g++ pkg-config
     libopenimageio-dev openimageio-tools  # EXR/PNG I/O, and oiiotool for tests
     libassimp-dev                         # mesh import
+    libembree-dev                         # the Embree accelerator
     libjansson-dev                        # JSON scenes
     libssl-dev                            # SHA-256 of scene files (libcrypto)
     libcmocka-dev                         # unit tests

@@ -22,6 +22,7 @@ add_library(furnace_engine STATIC
   src/accel/bvh_wide.c
   src/accel/kdtree.c
   src/accel/grid.c
+  src/accel/embree.c
   src/integrators/integrator.c
   src/integrators/path.c
   src/render/render.c
@@ -32,11 +33,13 @@ add_library(furnace_engine STATIC
 )
 target_include_directories(furnace_engine PUBLIC include PRIVATE src)
 target_compile_definitions(furnace_engine PRIVATE FN_VERSION_STRING="${PROJECT_VERSION}")
+find_package(embree 3 REQUIRED)
+target_link_libraries(furnace_engine PRIVATE embree)
 target_link_libraries(furnace_engine
   PUBLIC OpenMP::OpenMP_C m
   PRIVATE PkgConfig::JANSSON PkgConfig::ASSIMP PkgConfig::OIIO PkgConfig::LIBCRYPTO)
 
-add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c)
+add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c cli/cmd_trace.c)
 target_link_libraries(furnace PRIVATE furnace_engine)
 target_include_directories(furnace PRIVATE cli)
 set_target_properties(furnace PROPERTIES LINKER_LANGUAGE CXX RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -23,6 +23,7 @@ furnace_unit_test(test_accel)
 furnace_unit_test(test_accel_bvh)
 furnace_unit_test(test_accel_kdtree)
 furnace_unit_test(test_accel_grid)
+furnace_unit_test(test_accel_embree)
 furnace_unit_test(test_render)
 furnace_unit_test(test_furnace)
 
@@ -35,3 +36,6 @@ set_tests_properties(cli_errors cli_render PROPERTIES LABELS cli)
 add_test(NAME cli_bench COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_bench.sh
          $<TARGET_FILE:furnace> ${CMAKE_CURRENT_BINARY_DIR}/cli_bench)
 set_tests_properties(cli_bench PROPERTIES LABELS cli)
+add_test(NAME cli_trace COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_trace.sh
+         $<TARGET_FILE:furnace> ${CMAKE_CURRENT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/cli_trace)
+set_tests_properties(cli_trace PROPERTIES LABELS cli)

@@ -25,7 +25,7 @@ void cmd_render_usage(FILE *out)
             "      --spp N            samples per pixel\n"
             "      --size WxH         image size in pixels\n"
             "      --accel NAME       accelerator: brute, bvh (the fastest of ours), bvh-median, bvh-sah,\n"
-            "                         bvh-wide, kdtree, grid\n"
+            "                         bvh-wide, kdtree, grid, embree\n"
             "      --integrator NAME  integrator: path\n"
             "      --seed N           random seed\n"
             "      --threads N        threads (default: all)\n"

@@ -11,5 +11,7 @@ int cmd_render(int argc, char **argv);
 void cmd_render_usage(FILE *out);
 int cmd_bench(int argc, char **argv);
 void cmd_bench_usage(FILE *out);
+int cmd_trace(int argc, char **argv);
+void cmd_trace_usage(FILE *out);
 
 #endif

@@ -13,6 +13,7 @@ static void usage(FILE *out)
             "commands:\n"
             "  render SCENE.json   render a scene to a float EXR (and optionally a PNG)\n"
             "  bench               compare accelerators on shared ray sets\n"
+            "  trace SCENE.json    trace rays from a text file through an accelerator, write the hits\n"
             "\n"
             "options:\n"
             "  --help              show this help (furnace <command> --help for a command's)\n"
@@ -33,6 +34,8 @@ int main(int argc, char **argv)
             cmd_render_usage(stdout);
         } else if (argc > 2 && strcmp(argv[2], "bench") == 0) {
             cmd_bench_usage(stdout);
+        } else if (argc > 2 && strcmp(argv[2], "trace") == 0) {
+            cmd_trace_usage(stdout);
         } else {
             usage(stdout);
         }
@@ -47,6 +50,9 @@ int main(int argc, char **argv)
     }
     if (strcmp(cmd, "bench") == 0) {
         return cmd_bench(argc - 1, argv + 1);
+    }
+    if (strcmp(cmd, "trace") == 0) {
+        return cmd_trace(argc - 1, argv + 1);
     }
     fprintf(stderr, "furnace: unknown command '%s'\n", cmd);
     usage(stderr);

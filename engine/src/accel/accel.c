@@ -31,9 +31,10 @@ static const named_backend registry[] = {
     {"bvh-wide", &fn_accel_bvh_wide},
     {"kdtree", &fn_accel_kdtree},
     {"grid", &fn_accel_grid},
+    {"embree", &fn_accel_embree},
 };
 
-static const char *const registry_names[] = {"brute", "bvh", "bvh-median", "bvh-sah", "bvh-wide", "kdtree", "grid", NULL};
+static const char *const registry_names[] = {"brute", "bvh", "bvh-median", "bvh-sah", "bvh-wide", "kdtree", "grid", "embree", NULL};
 
 const char *const *fn_accel_names(void) { return registry_names; }
 
@@ -58,7 +59,7 @@ fn_status fn_accel_create(fn_context *ctx, const char *name, fn_accel **out)
             return FN_OK;
         }
     }
-    return fn_fail(ctx, FN_ERROR_UNKNOWN_NAME, "unknown accelerator '%s' (known: brute, bvh, bvh-median, bvh-sah, bvh-wide, kdtree, grid)", name);
+    return fn_fail(ctx, FN_ERROR_UNKNOWN_NAME, "unknown accelerator '%s' (known: brute, bvh, bvh-median, bvh-sah, bvh-wide, kdtree, grid, embree)", name);
 }
 
 fn_status fn_accel_set_param(fn_accel *a, const char *name, double value)

@@ -39,5 +39,6 @@ extern const fn_accel_backend fn_accel_bvh_sah;
 extern const fn_accel_backend fn_accel_bvh_wide;
 extern const fn_accel_backend fn_accel_kdtree;
 extern const fn_accel_backend fn_accel_grid;
+extern const fn_accel_backend fn_accel_embree;
 
 #endif
