@@ -129,6 +129,7 @@ static void embree_release(void *impl)
 static const fn_accel_param_spec embree_params[] = {
     {"quality", 1, 0, 2, "rtcSetSceneBuildQuality: 0 low (fast build), 1 medium, 2 high (spatial splits)"},
     {"robust", 1, 0, 1, "1 sets RTC_SCENE_FLAG_ROBUST: no optimisations that reduce arithmetic accuracy"},
+    {"threads", 0, 0, 4096, "build threads of the Embree device; 0: all hardware threads"},
     {NULL, 0, 0, 0, NULL},
 };
 
@@ -192,7 +193,7 @@ static fn_status embree_build(fn_context *ctx, const fn_prims *prims, const fn_a
                               fn_accel_stats *stats)
 {
     *impl = NULL;
-    double quality = params->value[0], robust = params->value[1];
+    double quality = params->value[0], robust = params->value[1], threads = params->value[2];
     if (quality != floor(quality)) {
         return fn_fail(ctx, FN_ERROR_INPUT, "embree: quality = %g must be 0 (low), 1 (medium) or 2 (high)", quality);
     }
@@ -221,7 +222,13 @@ static fn_status embree_build(fn_context *ctx, const fn_prims *prims, const fn_a
         a->centre[2] = 0.5 * ((double)box.lo.z + box.hi.z);
         a->radius = 0.5 * sqrt(dx * dx + dy * dy + dz * dz);
     }
-    a->device = rtcNewDevice(NULL);
+    if (threads != floor(threads)) {
+        embree_release(a);
+        return fn_fail(ctx, FN_ERROR_INPUT, "embree: threads = %g must be a whole number", threads);
+    }
+    char config[64];
+    snprintf(config, sizeof config, "threads=%d", (int)threads);
+    a->device = rtcNewDevice(threads > 0 ? config : NULL);
     if (!a->device) {
         enum RTCError code = rtcGetDeviceError(NULL);
         embree_release(a);

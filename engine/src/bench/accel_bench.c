@@ -241,6 +241,11 @@ static fn_status bench_one(fn_context *ctx, fn_bench_report *rep, const char *sc
     if (st != FN_OK) {
         return st;
     }
+    /* Our builders run on one thread; Embree's gets as many as the tracing does, so that build
+     * times compare like with like. */
+    if (strcmp(accel_name, "embree") == 0) {
+        st = fn_accel_set_param(a, "threads", cfg->threads);
+    }
     /* one warm-up build, then the timed ones */
     int nbuilds = cfg->build_repeats < 1 ? 1 : (cfg->build_repeats > 15 ? 15 : cfg->build_repeats);
     for (int b = 0; b <= nbuilds && st == FN_OK; ++b) {
@@ -416,7 +421,7 @@ void fn_bench_print(const fn_bench_report *rep, FILE *out)
     fprintf(out, "furnace bench: %u rays a set, %d thread%s, CPU %s\n", rep->config.rays,
             rep->config.threads, rep->config.threads == 1 ? "" : "s", rep->cpu);
     fprintf(out, "Mrays/s closest/any per ray set; x = ratio to embree (closest) in this run\n");
-    fprintf(out, "%-8s %9s %-11s %9s %8s %7s | %-13s %-13s %-13s %-13s %-13s | %6s %6s %s\n", "scene", "tris",
+    fprintf(out, "%-8s %9s %-11s %9s %8s %7s | %-19s %-19s %-19s %-19s %-19s | %6s %6s %s\n", "scene", "tris",
             "accel", "build ms", "mem MB", "SAH", "primary", "shadow", "ao", "diffuse", "random", "nodes",
             "prims", "valid");
     for (size_t i = 0; i < rep->nresults; ++i) {
@@ -427,7 +432,7 @@ void fn_bench_print(const fn_bench_report *rep, FILE *out)
         bool valid = true;
         for (int s = 0; s < NSETS; ++s) {
             if (!r->traced) {
-                fprintf(out, " %-13s", "skipped");
+                fprintf(out, " %-19s", "skipped");
                 continue;
             }
             char cell[64];
@@ -438,7 +443,7 @@ void fn_bench_print(const fn_bench_report *rep, FILE *out)
                 snprintf(cell + len, sizeof cell - len, " %.2fx",
                          r->trace[s][MODE_CLOSEST].mrays_per_s / e->trace[s][MODE_CLOSEST].mrays_per_s);
             }
-            fprintf(out, " %-13s", cell);
+            fprintf(out, " %-19s", cell);
             valid = valid && r->trace[s][MODE_CLOSEST].valid && r->trace[s][MODE_ANY].valid;
         }
         fprintf(out, " | %6.1f %6.1f %s\n", r->traced ? r->trace[SET_RANDOM][MODE_CLOSEST].nodes_per_ray : 0.0,
