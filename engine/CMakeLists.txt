@@ -10,6 +10,9 @@ add_library(furnace_engine STATIC
   src/materials/material.c
   src/materials/lambert.c
   src/materials/black.c
+  src/materials/mirror.c
+  src/materials/dielectric.c
+  src/materials/phong.c
   src/scene/scene.c
   src/scene/scene_json.c
   src/scene/mesh_import.c

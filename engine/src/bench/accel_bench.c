@@ -37,7 +37,7 @@ typedef struct trace_result {
     double nodes_per_ray;
     double prims_per_ray;
     bool valid;
-    const char *reference; /* what it was checked against */
+    char reference[32]; /* what it was checked against (a copy: results move as the report grows) */
 } trace_result;
 
 typedef struct accel_result {
@@ -314,11 +314,11 @@ static void validate(accel_result *first, size_t count)
                 trace_result *tr = &r->trace[s][m];
                 if (!ref) {
                     tr->valid = false;
-                    tr->reference = "none";
+                    snprintf(tr->reference, sizeof tr->reference, "none");
                     continue;
                 }
                 const trace_result *rt = &ref->trace[s][m];
-                tr->reference = ref->accel;
+                snprintf(tr->reference, sizeof tr->reference, "%s", ref->accel);
                 if (strcmp(r->accel, "embree") == 0) {
                     /* at most 1 in 10^4 rays may change hit or miss at an edge; t within 1e-5 */
                     double dh = fabs((double)tr->hits - (double)rt->hits);
@@ -467,7 +467,7 @@ static json_t *result_json(const fn_bench_report *rep, const accel_result *r)
             json_t *o = json_pack("{s:s, s:s, s:f, s:I, s:f, s:f, s:f, s:b, s:s}", "set", set_names[s], "mode",
                                   mode_names[m], "mrays_per_s", t->mrays_per_s, "hits", (json_int_t)t->hits, "sum_t",
                                   t->sum_t, "nodes_per_ray", t->nodes_per_ray, "prims_per_ray", t->prims_per_ray,
-                                  "valid", t->valid, "reference", t->reference ? t->reference : "none");
+                                  "valid", t->valid, "reference", t->reference[0] ? t->reference : "none");
             if (e && e->traced && e->trace[s][m].mrays_per_s > 0.0) {
                 json_object_set_new(o, "ratio_to_embree", json_real(t->mrays_per_s / e->trace[s][m].mrays_per_s));
             }

@@ -2,8 +2,9 @@
  * (a point chosen uniformly by area over all emitters, converted to solid angle by
  * cos theta cos theta' / r^2, and a shadow ray); indirect light by sampling the BSDF (cosine-weighted
  * hemisphere for Lambert); Russian roulette from the third bounce, dividing by the survival
- * probability so the estimator stays unbiased. Emitters hit by bounce rays are not counted again:
- * next-event estimation already accounts for them. */
+ * probability so the estimator stays unbiased. Emitters hit by bounce rays are not counted again,
+ * next-event estimation having accounted for them, except after a delta bounce (mirror, smooth
+ * glass), which light sampling cannot follow. */
 #include "fn_sampling.h"
 #include "integrator_algo.h"
 
@@ -56,6 +57,7 @@ static fn_rgb path_radiance(const fn_integrator *integ, const fn_scene *scene, c
     fn_rgb radiance = fn_rgb3(0.0f, 0.0f, 0.0f);
     fn_rgb throughput = fn_rgb3(1.0f, 1.0f, 1.0f);
     fn_ray ray = *camera_ray;
+    bool count_emission = true; /* the camera ray, and rays leaving a delta lobe */
     for (uint32_t depth = 0;; ++depth) {
         fn_hit hit;
         counters->rays++;
@@ -65,14 +67,16 @@ static fn_rgb path_radiance(const fn_integrator *integ, const fn_scene *scene, c
         fn_surface_point sp = fn_prims_surface_point(prims, &ray, &hit);
         const fn_material *mat = fn_scene_prim_material(scene, hit.prim);
         fn_vec3 wo = fn_neg(fn_normalize(ray.dir));
-        if (depth == 0) {
+        if (count_emission) {
             radiance = fn_rgb_add(radiance, fn_rgb_mul(throughput, fn_material_emitted(mat, sp.n, wo)));
         }
         if (depth >= integ->max_depth) {
             break;
         }
-        fn_rgb direct = direct_light(integ, scene, accel, &sp, mat, wo, rng, counters);
-        radiance = fn_rgb_add(radiance, fn_rgb_mul(throughput, direct));
+        if (!fn_material_is_specular(mat)) {
+            fn_rgb direct = direct_light(integ, scene, accel, &sp, mat, wo, rng, counters);
+            radiance = fn_rgb_add(radiance, fn_rgb_mul(throughput, direct));
+        }
 
         float uc = fn_rng_float(rng), u1 = fn_rng_float(rng), u2 = fn_rng_float(rng);
         fn_bsdf_sample bs;
@@ -81,6 +85,7 @@ static fn_rgb path_radiance(const fn_integrator *integ, const fn_scene *scene, c
             break;
         }
         throughput = fn_rgb_mul(throughput, bs.weight);
+        count_emission = bs.delta;
         float u_rr = fn_rng_float(rng);
         if (depth + 1 >= RR_START_DEPTH) {
             float survive = fminf(1.0f, fn_rgb_max(throughput));

@@ -6,7 +6,8 @@
 #include "fn_sampling.h"
 #include "material_model.h"
 
-static const fn_bsdf_model *const models[] = {&fn_model_lambert, &fn_model_black};
+static const fn_bsdf_model *const models[] = {&fn_model_lambert, &fn_model_black, &fn_model_mirror,
+                                             &fn_model_dielectric, &fn_model_phong};
 
 static bool rgb_in_unit_range(fn_rgb c)
 {
@@ -49,7 +50,7 @@ fn_status fn_material_create(fn_context *ctx, const fn_material_desc *desc, fn_m
         return fn_fail(ctx, FN_ERROR_MEMORY, "out of memory creating a material");
     }
     m->model = model;
-    m->albedo = model == &fn_model_lambert ? desc->albedo : fn_rgb3(0.0f, 0.0f, 0.0f);
+    m->albedo = (model == &fn_model_lambert || model == &fn_model_phong) ? desc->albedo : fn_rgb3(0.0f, 0.0f, 0.0f);
     m->emission = desc->emission;
     m->two_sided_emission = desc->two_sided_emission;
     m->specular = desc->specular;

@@ -31,5 +31,8 @@ typedef struct fn_bsdf_model {
 
 extern const fn_bsdf_model fn_model_lambert;
 extern const fn_bsdf_model fn_model_black;
+extern const fn_bsdf_model fn_model_mirror;
+extern const fn_bsdf_model fn_model_dielectric;
+extern const fn_bsdf_model fn_model_phong;
 
 #endif

@@ -197,6 +197,23 @@ static fn_status parse_camera(loader *ld, json_t *root)
     return FN_OK;
 }
 
+/* The keys each material type takes; docs/scene-format.md describes them. */
+typedef struct material_keys {
+    const char *type;
+    const char *keys[8];
+    const char *required[3];
+} material_keys;
+
+static const material_keys material_types[] = {
+    {"diffuse", {"type", "albedo", "emission", "two_sided", NULL}, {"albedo", NULL}},
+    {"emission", {"type", "radiance", "two_sided", NULL}, {"radiance", NULL}},
+    {"mirror", {"type", "specular", NULL}, {NULL}},
+    {"dielectric", {"type", "ior", NULL}, {NULL}},
+    {"phong", {"type", "albedo", "specular", "exponent", NULL}, {"albedo", "specular", NULL}},
+    {"conductor", {"type", "specular", "roughness", NULL}, {NULL}},
+    {"rough-dielectric", {"type", "ior", "roughness", NULL}, {NULL}},
+};
+
 static fn_status parse_material(loader *ld, const char *name, json_t *m)
 {
     char field[512];
@@ -211,24 +228,53 @@ static fn_status parse_material(loader *ld, const char *name, json_t *m)
     if (st != FN_OK) {
         return st;
     }
-    fn_material_desc desc = {.model = type};
-    if (strcmp(type, "diffuse") == 0) {
-        static const char *const keys[] = {"type", "albedo", "emission", "two_sided", NULL};
-        st = check_keys(ld, m, field, keys);
-        snprintf(sub, sizeof sub, "%s.albedo", field);
-        if (st == FN_OK) st = get_rgb(ld, m, "albedo", sub, true, &desc.albedo);
-        snprintf(sub, sizeof sub, "%s.emission", field);
-        if (st == FN_OK) st = get_rgb(ld, m, "emission", sub, false, &desc.emission);
-    } else if (strcmp(type, "emission") == 0) {
-        static const char *const keys[] = {"type", "radiance", "two_sided", NULL};
-        st = check_keys(ld, m, field, keys);
-        snprintf(sub, sizeof sub, "%s.radiance", field);
-        if (st == FN_OK) st = get_rgb(ld, m, "radiance", sub, true, &desc.emission);
-    } else {
-        return bad(ld, sub, "unknown material type (known: diffuse, emission): ", type);
+    const material_keys *mk = NULL;
+    for (size_t i = 0; i < sizeof material_types / sizeof material_types[0]; ++i) {
+        if (strcmp(type, material_types[i].type) == 0) {
+            mk = &material_types[i];
+        }
     }
-    snprintf(sub, sizeof sub, "%s.two_sided", field);
-    if (st == FN_OK) st = get_bool(ld, m, "two_sided", sub, &desc.two_sided_emission);
+    if (!mk) {
+        return bad(ld, sub,
+                   "unknown material type (known: diffuse, emission, mirror, dielectric, phong, conductor, "
+                   "rough-dielectric): ",
+                   type);
+    }
+    st = check_keys(ld, m, field, mk->keys);
+    fn_material_desc desc = {.model = type};
+    /* required keys first, so a missing one is named */
+    for (const char *const *req = mk->required; st == FN_OK && *req; ++req) {
+        if (!json_object_get(m, *req)) {
+            snprintf(sub, sizeof sub, "%s.%s", field, *req);
+            st = bad(ld, sub, "missing", NULL);
+        }
+    }
+    const char *key;
+    json_t *value;
+    json_object_foreach(m, key, value) {
+        if (st != FN_OK || strcmp(key, "type") == 0) {
+            continue;
+        }
+        snprintf(sub, sizeof sub, "%s.%s", field, key);
+        double number = 0.0;
+        if (strcmp(key, "albedo") == 0) {
+            st = get_rgb(ld, m, key, sub, true, &desc.albedo);
+        } else if (strcmp(key, "emission") == 0 || strcmp(key, "radiance") == 0) {
+            st = get_rgb(ld, m, key, sub, true, &desc.emission);
+        } else if (strcmp(key, "specular") == 0) {
+            st = get_rgb(ld, m, key, sub, true, &desc.specular);
+        } else if (strcmp(key, "two_sided") == 0) {
+            st = get_bool(ld, m, key, sub, &desc.two_sided_emission);
+        } else {
+            st = get_number(ld, m, key, sub, true, &number);
+            if (st == FN_OK && !(number > 0.0)) {
+                st = bad(ld, sub, "must be positive", NULL);
+            }
+            float *dst = strcmp(key, "roughness") == 0 ? &desc.roughness
+                                                       : (strcmp(key, "ior") == 0 ? &desc.ior : &desc.exponent);
+            *dst = (float)number;
+        }
+    }
     if (st != FN_OK) {
         return st;
     }
