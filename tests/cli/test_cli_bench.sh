@@ -5,12 +5,7 @@
 set -u
 furnace=$1 work=$2
 rm -rf "$work" && mkdir -p "$work"
-failures=0 passed=0
-check() { # check DESCRIPTION COMMAND...
-    local what=$1
-    shift
-    if "$@"; then passed=$((passed + 1)); else echo "FAIL: $what"; failures=$((failures + 1)); fi
-}
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 out=$("$furnace" bench --triangles 600 --rays 2500 --builds 1 --passes 1 --quiet --json "$work/bench.json" 2>&1)
 code=$?
@@ -34,5 +29,4 @@ check "unknown scene is an input error" test $? -eq 1
 check "bad number is a usage error" test $? -eq 2
 rm -f "$work/err"
 
-echo "$passed passed, $failures failed"
-[[ $failures -eq 0 ]]
+finish

@@ -5,29 +5,10 @@
 set -u
 furnace=$1 data=$2 work=$3
 rm -rf "$work" && mkdir -p "$work"
-failures=0 passed=0
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
-# expect CODE REGEX ARGS...: runs furnace ARGS, checks the exit code, that stderr matches REGEX
-# (extended, case-sensitive) and that no output was left in the work directory.
-expect() {
-    local code=$1 regex=$2
-    shift 2
-    local err
-    err=$("$furnace" "$@" 2>&1 >/dev/null)
-    local got=$?
-    local left
-    left=$(ls -A "$work")
-    if [[ $got -ne $code ]] || ! grep -Eq -- "$regex" <<<"$err" || [[ -n $left ]]; then
-        echo "FAIL: furnace $*"
-        echo "  exit $got (want $code); output left: '${left}'"
-        echo "  stderr: $err"
-        echo "  wanted: /$regex/"
-        failures=$((failures + 1))
-        rm -rf "${work:?}"/* "$work"/.[!.]* 2>/dev/null
-    else
-        passed=$((passed + 1))
-    fi
-}
+# expect CODE REGEX ARGS...: expect_exit in the work directory.
+expect() { expect_exit "$work" "$@"; }
 
 out=(-o "$work/out.exr" --png "$work/out.png" --quiet)
 d=$data
@@ -84,12 +65,10 @@ expect 2 "usage: furnace"
 # Degenerate triangles in a mesh are dropped with a warning and a count, and the render succeeds.
 err=$("$furnace" render "$d/good-small.json" -o "$work/good.exr" --quiet 2>&1)
 if [[ $? -ne 0 ]] || ! grep -q "dropped 2 degenerate (zero-area) triangles of 4" <<<"$err" || [[ ! -s $work/good.exr ]]; then
-    echo "FAIL: degenerate triangles warning: $err"
-    failures=$((failures + 1))
+    fail "degenerate triangles warning: $err"
 else
-    passed=$((passed + 1))
+    pass
 fi
 rm -f "$work/good.exr"
 
-echo "$passed passed, $failures failed"
-[[ $failures -eq 0 ]]
+finish

@@ -5,12 +5,7 @@
 set -u
 furnace=$1 scenes=$2 work=$3
 rm -rf "$work" && mkdir -p "$work"
-failures=0 passed=0
-check() { # check DESCRIPTION COMMAND...
-    local what=$1
-    shift
-    if "$@"; then passed=$((passed + 1)); else echo "FAIL: $what"; failures=$((failures + 1)); fi
-}
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 check "--help exits 0 and lists render" bash -c "'$furnace' --help | grep -q 'render SCENE.json'"
 check "render --help exits 0" bash -c "'$furnace' render --help | grep -q -- '--accel NAME'"
@@ -30,5 +25,4 @@ if command -v oiiotool >/dev/null 2>&1; then
 fi
 check "no temporary files left" test -z "$(ls -A "$work" | grep -v -e '^cb.exr$' -e '^cb.png$')"
 
-echo "$passed passed, $failures failed"
-[[ $failures -eq 0 ]]
+finish

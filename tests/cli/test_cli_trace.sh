@@ -7,13 +7,8 @@
 set -u
 furnace=$1 data=$2 work=$3
 rm -rf "$work" && mkdir -p "$work/out"
-failures=0 passed=0
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 scene=$data/good-small.json
-
-fail() {
-    echo "FAIL: $*"
-    failures=$((failures + 1))
-}
 
 # good-small.json, in scene order: triangle 0 (-1,-1,0) (1,-1,0) (0,1,0); the mesh's two good
 # triangles at z = 1 (its two degenerate ones are dropped): 1 (0,0,1) (1,0,1) (0,1,1) and
@@ -107,7 +102,7 @@ for accel in $names; do
         diff "$work/expected-any.txt" "$out.any" | sed 's/^/  /'
         continue
     fi
-    passed=$((passed + 1))
+    pass
 done
 rm -f "$work"/hits-*
 
@@ -116,30 +111,12 @@ msg=$("$furnace" trace "$scene" --accel brute --rays "$work/rays.txt" -o "$work/
 if [[ $? -ne 0 ]] || ! grep -q "13 rays, 9 hits, brute: .*wrote $work/out/h.txt" <<<"$msg"; then
     fail "summary line: '$msg'"
 else
-    passed=$((passed + 1))
+    pass
 fi
 rm -f "$work/out/h.txt"
 
-# expect CODE REGEX ARGS...: runs furnace ARGS, checks the exit code, that stderr matches REGEX
-# (extended) and that nothing was left in the output directory (not even the temporary file).
-expect() {
-    local code=$1 regex=$2
-    shift 2
-    local err
-    err=$("$furnace" "$@" 2>&1 >/dev/null)
-    local got=$?
-    local left
-    left=$(ls -A "$work/out")
-    if [[ $got -ne $code ]] || ! grep -Eq -- "$regex" <<<"$err" || [[ -n $left ]]; then
-        fail "furnace $*"
-        echo "  exit $got (want $code); output left: '${left}'"
-        echo "  stderr: $err"
-        echo "  wanted: /$regex/"
-        rm -rf "${work:?}"/out/* "$work"/out/.[!.]* 2>/dev/null
-    else
-        passed=$((passed + 1))
-    fi
-}
+# expect CODE REGEX ARGS...: expect_exit in the output directory.
+expect() { expect_exit "$work/out" "$@"; }
 
 # A malformed line anywhere stops the run: the good lines before it leave no partial output.
 printf '0 0 -3 0 0 1 0 inf\n# fine\n0 0 -3 0 0 1 0\n' >"$work/short.txt"
@@ -172,5 +149,4 @@ expect 2 "unknown option" trace "$scene" --rays "$work/rays.txt" --bogus "${o[@]
 expect 2 "invalid value 'leaf_size' for --accel-param" \
     trace "$scene" --accel-param leaf_size --rays "$work/rays.txt" "${o[@]}"
 
-echo "$passed passed, $failures failed"
-[[ $failures -eq 0 ]]
+finish

@@ -368,7 +368,7 @@ static void test_non_finite_rays(void **state)
     }
 }
 
-/* The SAH tree is cheaper by its own measure than the median split; the wide tree has the same
+/* The SAH tree is cheaper by its own measure than the median split; the wide tree has no more
  * leaves; parameters are checked; counted queries count. */
 static void test_sah_cost_and_params(void **state)
 {
@@ -398,8 +398,10 @@ static void test_sah_cost_and_params(void **state)
     assert_true(ss.sah_cost > 1.0);
     assert_true(ss.max_leaf_prims <= 8);
     assert_int_equal(ss.nodes, 2 * ss.leaves - 1);
-    assert_int_equal(sw.leaves, ss.leaves);
-    assert_int_equal(sw.max_leaf_prims, ss.max_leaf_prims);
+    /* The wide tree's SAH charges leaves by blocks of four (its leaves test four triangles at
+     * once), so it stops splitting earlier: fewer, fuller leaves under the same size limit. */
+    assert_true(sw.leaves > 0 && sw.leaves <= ss.leaves);
+    assert_true(sw.max_leaf_prims >= ss.max_leaf_prims && sw.max_leaf_prims <= 8);
     assert_true(sw.nodes > 0 && sw.nodes < ss.nodes / 2);
     assert_true(sw.sah_cost < ss.sah_cost);
     assert_true(sw.memory_bytes > 0 && ss.memory_bytes > 0);

@@ -24,6 +24,7 @@
 
 #include "fn_accel.h"
 #include "fn_rng.h"
+#include "test_random.h"
 
 #define EPS 0x1p-24
 #define REL_TOL 1e-5
@@ -32,22 +33,6 @@
 #define EDGE_TOL 1e-4
 #define SILHOUETTE_TOL 1e-2
 
-static fn_vec3 random_point(fn_rng *r, float scale)
-{
-    return fn_v3(scale * (2.0f * fn_rng_float(r) - 1.0f), scale * (2.0f * fn_rng_float(r) - 1.0f),
-                 scale * (2.0f * fn_rng_float(r) - 1.0f));
-}
-
-static fn_vec3 random_direction(fn_rng *r)
-{
-    for (;;) {
-        fn_vec3 d = random_point(r, 1.0f);
-        float l = fn_length(d);
-        if (l > 1e-3f && l <= 1.0f) {
-            return fn_scale(d, 1.0f / l);
-        }
-    }
-}
 
 typedef struct soup {
     fn_triangle *tris;

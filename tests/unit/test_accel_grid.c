@@ -12,23 +12,8 @@
 
 #include "fn_accel.h"
 #include "fn_rng.h"
+#include "test_random.h"
 
-static fn_vec3 random_point(fn_rng *r, float scale)
-{
-    return fn_v3(scale * (2.0f * fn_rng_float(r) - 1.0f), scale * (2.0f * fn_rng_float(r) - 1.0f),
-                 scale * (2.0f * fn_rng_float(r) - 1.0f));
-}
-
-static fn_vec3 random_direction(fn_rng *r)
-{
-    for (;;) {
-        fn_vec3 d = random_point(r, 1.0f);
-        float l = fn_length(d);
-        if (l > 1e-3f && l <= 1.0f) {
-            return fn_scale(d, 1.0f / l);
-        }
-    }
-}
 
 /* Brute force and the grid built over the same primitives. */
 typedef struct pair {

@@ -14,6 +14,7 @@
 
 #include "fn_accel.h"
 #include "fn_rng.h"
+#include "test_random.h"
 
 typedef struct param {
     const char *name;
@@ -22,21 +23,6 @@ typedef struct param {
 
 static float uniform(fn_rng *r, float lo, float hi) { return lo + (hi - lo) * fn_rng_float(r); }
 
-static fn_vec3 random_point(fn_rng *r, float scale)
-{
-    return fn_v3(uniform(r, -scale, scale), uniform(r, -scale, scale), uniform(r, -scale, scale));
-}
-
-static fn_vec3 random_direction(fn_rng *r)
-{
-    for (;;) {
-        fn_vec3 d = random_point(r, 1.0f);
-        float l = fn_length(d);
-        if (l > 1e-3f && l <= 1.0f) {
-            return fn_scale(d, 1.0f / l);
-        }
-    }
-}
 
 static fn_accel *build(fn_context *ctx, const char *name, const fn_prims *prims, const param *params, size_t nparams)
 {

@@ -1,0 +1,42 @@
+# Shared by the command-line tests (sourced): pass/fail counters and the checks built on them.
+# The sourcing script sets $furnace, the command under test.
+failures=0 passed=0
+
+pass() { passed=$((passed + 1)); }
+fail() {
+    echo "FAIL: $*"
+    failures=$((failures + 1))
+}
+
+# check DESCRIPTION COMMAND...: passes when COMMAND succeeds.
+check() {
+    local what=$1
+    shift
+    if "$@"; then pass; else fail "$what"; fi
+}
+
+# expect_exit DIR CODE REGEX ARGS...: runs furnace ARGS and checks the exit code, that stderr matches
+# REGEX (extended) and that nothing, not even a temporary file, was left in DIR.
+expect_exit() {
+    local dir=$1 code=$2 regex=$3
+    shift 3
+    local err got left
+    err=$("$furnace" "$@" 2>&1 >/dev/null)
+    got=$?
+    left=$(ls -A "$dir")
+    if [[ $got -ne $code ]] || ! grep -Eq -- "$regex" <<<"$err" || [[ -n $left ]]; then
+        fail "furnace $*"
+        echo "  exit $got (want $code); output left: '${left}'"
+        echo "  stderr: $err"
+        echo "  wanted: /$regex/"
+        rm -rf "${dir:?}"/* "$dir"/.[!.]* 2>/dev/null
+    else
+        pass
+    fi
+}
+
+# finish: prints the summary line and sets the exit status.
+finish() {
+    echo "$passed passed, $failures failed"
+    [[ $failures -eq 0 ]]
+}
