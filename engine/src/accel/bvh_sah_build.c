@@ -5,18 +5,20 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <emmintrin.h>
 
 #include "bvh_sah_build.h"
 
 /* A primitive's box and index, moved along by the partitions so that every pass over a node's
  * primitives reads memory in order. */
 typedef struct sah_ref {
-    float lo[3], hi[3];
-    uint32_t id;
+    _Alignas(16) float lo[3];
+    uint32_t id; /* lane 3 of the vector that holds lo: masked off wherever lo is loaded */
+    float hi[4]; /* hi[3] = 0 */
 } sah_ref;
 
 typedef struct sah_bin {
-    float lo[3], hi[3];
+    _Alignas(16) float lo[4], hi[4];
     uint32_t count;
 } sah_bin;
 
@@ -29,8 +31,8 @@ typedef struct sah_split {
 
 /* A box and the bounds of its primitives' keys. */
 typedef struct sah_bounds {
-    float lo[3], hi[3];
-    float klo[3], khi[3];
+    _Alignas(16) float lo[4], hi[4];
+    float klo[4], khi[4];
 } sah_bounds;
 
 typedef struct builder {
@@ -52,6 +54,7 @@ fn_sah_config fn_sah_config_from(const fn_accel_params *params)
     c.intersection_cost = params->value[2];
     c.max_leaf_size = (uint32_t)params->value[3];
     c.max_leaf_size = c.max_leaf_size < 1 ? 1 : (c.max_leaf_size > UINT16_MAX ? UINT16_MAX : c.max_leaf_size);
+    c.block = 1;
     return c;
 }
 
@@ -61,7 +64,7 @@ static inline float key_of(const sah_ref *r, int a) { return r->lo[a] + r->hi[a]
 
 static inline void empty_bounds(float *lo, float *hi)
 {
-    for (int a = 0; a < 3; ++a) {
+    for (int a = 0; a < 4; ++a) {
         lo[a] = INFINITY;
         hi[a] = -INFINITY;
     }
@@ -75,14 +78,20 @@ static inline void grow(float *lo, float *hi, const float *plo, const float *phi
     }
 }
 
+/* The ref's lo (lane 3 cleared of the id) and hi as vectors. */
+static inline __m128 ref_lo(const sah_ref *r)
+{
+    return _mm_and_ps(_mm_load_ps(r->lo), _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1)));
+}
+
+/* The same comparisons as grow and key_of, four lanes at once (lane 3 stays 0 or empty). */
 static inline void grow_ref(sah_bounds *b, const sah_ref *r)
 {
-    grow(b->lo, b->hi, r->lo, r->hi);
-    for (int a = 0; a < 3; ++a) {
-        float k = key_of(r, a);
-        b->klo[a] = k < b->klo[a] ? k : b->klo[a];
-        b->khi[a] = k > b->khi[a] ? k : b->khi[a];
-    }
+    __m128 lo = ref_lo(r), hi = _mm_load_ps(r->hi), k = _mm_add_ps(lo, hi);
+    _mm_store_ps(b->lo, _mm_min_ps(lo, _mm_load_ps(b->lo)));
+    _mm_store_ps(b->hi, _mm_max_ps(hi, _mm_load_ps(b->hi)));
+    _mm_store_ps(b->klo, _mm_min_ps(k, _mm_load_ps(b->klo)));
+    _mm_store_ps(b->khi, _mm_max_ps(k, _mm_load_ps(b->khi)));
 }
 
 static inline void empty_sah_bounds(sah_bounds *b)
@@ -122,6 +131,13 @@ static void range_bounds(const builder *b, uint32_t first, uint32_t count, sah_b
     }
 }
 
+/* A count as the SAH charges it: rounded up to whole blocks. */
+static inline double blocks(const builder *b, uint32_t n)
+{
+    uint32_t k = b->cfg.block;
+    return k <= 1 ? (double)n : (double)((n + k - 1) / k * k);
+}
+
 static sah_split find_split(builder *b, uint32_t first, uint32_t count, const sah_bounds *nb_bounds)
 {
     const uint32_t nb = b->cfg.bins;
@@ -136,14 +152,26 @@ static sah_split find_split(builder *b, uint32_t first, uint32_t count, const sa
             b->bins[a][k].count = 0;
         }
     }
+    /* bin_of on the three axes at once, in double as there: max keeps 0 for NaN and negative
+     * x and min clamps to the last bin before the truncation, which is what bin_of decides. */
+    const __m128d klo01 = _mm_set_pd(nb_bounds->klo[1], nb_bounds->klo[0]), klo2 = _mm_set_sd(nb_bounds->klo[2]);
+    const __m128d sc01 = _mm_set_pd(scale[1], scale[0]), sc2 = _mm_set_sd(scale[2]);
+    const __m128d zero = _mm_setzero_pd(), last = _mm_set1_pd((double)(nb - 1));
     for (uint32_t i = first; i < first + count; ++i) {
         const sah_ref *r = &b->refs[i];
+        __m128 lo = ref_lo(r), hi = _mm_load_ps(r->hi), k = _mm_add_ps(lo, hi);
+        __m128d x01 = _mm_mul_pd(_mm_sub_pd(_mm_cvtps_pd(k), klo01), sc01);
+        __m128d x2 = _mm_mul_pd(_mm_sub_pd(_mm_cvtps_pd(_mm_movehl_ps(k, k)), klo2), sc2);
+        x01 = _mm_min_pd(_mm_max_pd(x01, zero), last);
+        x2 = _mm_min_pd(_mm_max_pd(x2, zero), last);
+        __m128i i01 = _mm_cvttpd_epi32(x01), i2 = _mm_cvttpd_epi32(x2);
+        uint32_t idx[3] = {(uint32_t)_mm_cvtsi128_si32(i01), (uint32_t)_mm_cvtsi128_si32(_mm_shuffle_epi32(i01, 1)),
+                           (uint32_t)_mm_cvtsi128_si32(i2)};
         for (int a = 0; a < 3; ++a) {
-            if (live[a]) {
-                sah_bin *bin = &b->bins[a][bin_of(key_of(r, a), nb_bounds->klo[a], scale[a], nb)];
-                grow(bin->lo, bin->hi, r->lo, r->hi);
-                bin->count++;
-            }
+            sah_bin *bin = &b->bins[a][idx[a]];
+            _mm_store_ps(bin->lo, _mm_min_ps(lo, _mm_load_ps(bin->lo)));
+            _mm_store_ps(bin->hi, _mm_max_ps(hi, _mm_load_ps(bin->hi)));
+            bin->count++;
         }
     }
     sah_split best = {false, 0, 0, 0.0};
@@ -152,25 +180,39 @@ static sah_split find_split(builder *b, uint32_t first, uint32_t count, const sa
         if (!live[a]) {
             continue;
         }
-        float lo[3], hi[3];
+        /* An empty bin leaves the running bounds and their area as they are. */
+        _Alignas(16) float lo[4], hi[4];
         empty_bounds(lo, hi);
         uint32_t n = 0;
+        double run_area = 0.0;
         for (uint32_t k = nb - 1; k >= 1; --k) {
-            grow(lo, hi, b->bins[a][k].lo, b->bins[a][k].hi);
-            n += b->bins[a][k].count;
-            b->right_area[k] = area_d(lo, hi);
+            const sah_bin *bin = &b->bins[a][k];
+            if (bin->count > 0) {
+                _mm_store_ps(lo, _mm_min_ps(_mm_load_ps(bin->lo), _mm_load_ps(lo)));
+                _mm_store_ps(hi, _mm_max_ps(_mm_load_ps(bin->hi), _mm_load_ps(hi)));
+                n += bin->count;
+                run_area = area_d(lo, hi);
+            }
+            b->right_area[k] = run_area;
             b->right_count[k] = n;
         }
         empty_bounds(lo, hi);
         n = 0;
+        run_area = 0.0;
         for (uint32_t k = 1; k < nb; ++k) {
-            grow(lo, hi, b->bins[a][k - 1].lo, b->bins[a][k - 1].hi);
-            n += b->bins[a][k - 1].count;
+            const sah_bin *bin = &b->bins[a][k - 1];
+            if (bin->count > 0) {
+                _mm_store_ps(lo, _mm_min_ps(_mm_load_ps(bin->lo), _mm_load_ps(lo)));
+                _mm_store_ps(hi, _mm_max_ps(_mm_load_ps(bin->hi), _mm_load_ps(hi)));
+                n += bin->count;
+                run_area = area_d(lo, hi);
+            }
             if (n == 0 || b->right_count[k] == 0) {
                 continue;
             }
             double cost = b->cfg.traversal_cost * area +
-                          b->cfg.intersection_cost * (area_d(lo, hi) * n + b->right_area[k] * b->right_count[k]);
+                          b->cfg.intersection_cost * (run_area * blocks(b, n) +
+                                                      b->right_area[k] * blocks(b, b->right_count[k]));
             if (!best.valid || cost < best.cost) {
                 best = (sah_split){true, a, k, cost};
             }
@@ -220,7 +262,7 @@ static uint32_t build_node(builder *b, uint32_t first, uint32_t count, const sah
     for (int a = 0; a < 3; ++a) {
         coincident = coincident && !(bounds->khi[a] > bounds->klo[a]);
     }
-    double leaf_cost = b->cfg.intersection_cost * (double)count * area_d(bounds->lo, bounds->hi);
+    double leaf_cost = b->cfg.intersection_cost * blocks(b, count) * area_d(bounds->lo, bounds->hi);
     bool leaf = count == 1 || (coincident && count <= UINT16_MAX);
     sah_split s = {false, 0, 0, 0.0};
     if (!leaf && !coincident && depth < FN_SAH_DEPTH_SAH) {
@@ -306,7 +348,7 @@ fn_status fn_sah_build(fn_context *ctx, const char *backend, const fn_prims *pri
                        backend, n);
     }
     builder *b = malloc(sizeof *b);
-    sah_ref *refs = malloc((size_t)n * sizeof *refs);
+    sah_ref *refs = aligned_alloc(_Alignof(sah_ref), (size_t)n * sizeof *refs);
     /* A binary tree with leaves of at least one primitive has at most 2n - 1 nodes. */
     tree->nodes = malloc(((size_t)n * 2 - 1) * sizeof *tree->nodes);
     tree->prim_ids = malloc((size_t)n * sizeof *tree->prim_ids);
@@ -325,7 +367,7 @@ fn_status fn_sah_build(fn_context *ctx, const char *backend, const fn_prims *pri
     empty_sah_bounds(&root);
     for (uint32_t i = 0; i < n; ++i) {
         fn_bbox pb = fn_prims_bounds_of(prims, i);
-        refs[i] = (sah_ref){{pb.lo.x, pb.lo.y, pb.lo.z}, {pb.hi.x, pb.hi.y, pb.hi.z}, i};
+        refs[i] = (sah_ref){{pb.lo.x, pb.lo.y, pb.lo.z}, i, {pb.hi.x, pb.hi.y, pb.hi.z, 0.0f}};
         grow_ref(&root, &refs[i]);
     }
     build_node(b, 0, n, &root, 0);

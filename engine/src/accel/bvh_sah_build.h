@@ -24,6 +24,8 @@ typedef struct fn_sah_config {
     double traversal_cost;    /* C_trav of the split decision */
     double intersection_cost; /* C_isect of the split decision */
     uint32_t max_leaf_size;   /* larger nodes are split unless their centroids all coincide */
+    uint32_t block;           /* primitives are tested in blocks of this many: a count costs as if
+                                 rounded up to a multiple of it (Embree's SAH); 1 by default */
 } fn_sah_config;
 
 typedef struct fn_sah_tree {
@@ -39,7 +41,7 @@ typedef struct fn_sah_tree {
 } fn_sah_tree;
 
 /* The configuration from params->value[0..3] in the order bins, traversal_cost,
- * intersection_cost, max_leaf_size. */
+ * intersection_cost, max_leaf_size; block = 1. */
 fn_sah_config fn_sah_config_from(const fn_accel_params *params);
 
 /* Builds the tree; on failure reports through ctx, naming `backend`, and leaves *tree empty. */
