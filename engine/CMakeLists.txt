@@ -19,6 +19,7 @@ add_library(furnace_engine STATIC
   src/scene/file_hash.c
   src/accel/accel.c
   src/accel/brute.c
+  src/accel/bvh_binary.c
   src/accel/bvh_median.c
   src/accel/bvh_sah_build.c
   src/accel/bvh_sah.c

@@ -1,22 +1,14 @@
 /* Bounding volume hierarchy split at the median primitive (by centroid) on the longest axis of the
- * centroid bounds, as in pbrt's "equal counts" split. Nodes live in one flat array in depth-first
- * order: an inner node's first child follows it, the second is at `offset`. */
+ * centroid bounds, as in pbrt's "equal counts" split, in the shared binary layout (bvh_binary.h). */
 #include <stdlib.h>
 #include <string.h>
 
-#include "accel_backend.h"
+#include "bvh_binary.h"
 
-#define STACK_DEPTH 128
 
-typedef struct bvh_node {
-    fn_bbox box;
-    uint32_t offset; /* leaf: first index into prim_ids; inner: second child */
-    uint16_t count;  /* leaf: primitive count; inner: 0 */
-    uint16_t axis;   /* inner: the split axis, for front-to-back order */
-} bvh_node;
 
 typedef struct bvh {
-    bvh_node *nodes;
+    fn_bvh2_node *nodes;
     uint32_t nnodes;
     uint32_t *prim_ids;
 } bvh;
@@ -68,7 +60,7 @@ static uint32_t build_node(builder *b, uint32_t first, uint32_t count, uint32_t 
 {
     bvh *t = b->tree;
     uint32_t index = t->nnodes++;
-    bvh_node *node = &t->nodes[index];
+    fn_bvh2_node *node = &t->nodes[index];
     fn_bbox box = fn_bbox_empty(), cbox = fn_bbox_empty();
     for (uint32_t i = first; i < first + count; ++i) {
         box = fn_bbox_union(box, b->prim_box[t->prim_ids[i]]);
@@ -78,7 +70,7 @@ static uint32_t build_node(builder *b, uint32_t first, uint32_t count, uint32_t 
     int axis = fn_bbox_longest_axis(cbox);
     /* All centroids equal: no split separates them, so they share a leaf. */
     bool flat = !(fn_vget(cbox.hi, axis) > fn_vget(cbox.lo, axis));
-    if (count <= b->leaf_max || flat || depth + 1 >= STACK_DEPTH || count > UINT16_MAX) {
+    if (count <= b->leaf_max || flat || depth + 1 >= FN_BVH2_MAX_DEPTH || count > UINT16_MAX) {
         if (count <= UINT16_MAX) {
             node->offset = first;
             node->count = (uint16_t)count;
@@ -146,78 +138,25 @@ static fn_status bvh_build(fn_context *ctx, const fn_prims *prims, const fn_acce
     free(b.prim_box);
     free(b.centroid);
     stats->nodes = t->nnodes;
-    stats->memory_bytes = (size_t)t->nnodes * sizeof(bvh_node) + (size_t)n * sizeof(uint32_t);
+    stats->memory_bytes = (size_t)t->nnodes * sizeof(fn_bvh2_node) + (size_t)n * sizeof(uint32_t);
     double root_area = n > 0 ? fn_bbox_area(t->nodes[0].box) : 0.0;
     stats->sah_cost = root_area > 0.0 ? (b.inner_area + b.leaf_area) / root_area : (double)n;
     *impl = t;
     return FN_OK;
 }
 
-/* Walks the tree front to back. With any_hit it stops at the first hit. */
-static bool traverse(const bvh *t, const fn_prims *prims, const fn_ray *ray, fn_hit *hit, bool any_hit,
-                     fn_trace_counts *counts)
-{
-    if (t->nnodes == 0) {
-        return false;
-    }
-    fn_ray r = *ray;
-    fn_ray_inv inv = fn_ray_inverse(&r);
-    bool dir_neg[3] = {r.dir.x < 0.0f, r.dir.y < 0.0f, r.dir.z < 0.0f};
-    uint32_t stack[STACK_DEPTH];
-    uint32_t top = 0;
-    uint32_t node = 0;
-    bool found = false;
-    uint64_t visited = 0, tested = 0;
-    for (;;) {
-        const bvh_node *nd = &t->nodes[node];
-        visited++;
-        if (fn_bbox_intersect(nd->box, &r, &inv, NULL, NULL)) {
-            if (nd->count > 0) {
-                tested += nd->count;
-                for (uint32_t i = nd->offset; i < nd->offset + nd->count; ++i) {
-                    if (fn_prims_intersect(prims, t->prim_ids[i], &r, hit)) {
-                        found = true;
-                        if (any_hit) {
-                            break;
-                        }
-                        r.tmax = hit->t;
-                    }
-                }
-                if (found && any_hit) {
-                    break;
-                }
-            } else if (dir_neg[nd->axis]) {
-                stack[top++] = node + 1;
-                node = nd->offset;
-                continue;
-            } else {
-                stack[top++] = nd->offset;
-                node = node + 1;
-                continue;
-            }
-        }
-        if (top == 0) {
-            break;
-        }
-        node = stack[--top];
-    }
-    if (counts) {
-        counts->nodes_visited += visited;
-        counts->prims_tested += tested;
-    }
-    return found;
-}
-
 static bool bvh_closest(const void *impl, const fn_prims *prims, const fn_ray *ray, fn_hit *hit,
                         fn_trace_counts *counts)
 {
-    return traverse(impl, prims, ray, hit, false, counts);
+    const bvh *t = impl;
+    return fn_bvh2_traverse(t->nodes, t->nnodes, t->prim_ids, prims, ray, hit, false, counts);
 }
 
 static bool bvh_any(const void *impl, const fn_prims *prims, const fn_ray *ray, fn_trace_counts *counts)
 {
+    const bvh *t = impl;
     fn_hit hit;
-    return traverse(impl, prims, ray, &hit, true, counts);
+    return fn_bvh2_traverse(t->nodes, t->nnodes, t->prim_ids, prims, ray, &hit, true, counts);
 }
 
 const fn_accel_backend fn_accel_bvh_median = {"bvh-median", bvh_params, bvh_build, bvh_closest, bvh_any, bvh_release};

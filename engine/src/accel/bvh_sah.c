@@ -1,5 +1,5 @@
 /* Binary bounding volume hierarchy built with the binned surface area heuristic (bvh_sah_build.c).
- * 32-byte nodes in one flat array in depth-first order, walked front to back with a stack. */
+ * 32-byte nodes in one flat array in depth-first order, walked front to back (bvh_binary.c). */
 #include <stdlib.h>
 
 #include "bvh_sah_build.h"
@@ -46,72 +46,18 @@ static fn_status sah_build(fn_context *ctx, const fn_prims *prims, const fn_acce
     return FN_OK;
 }
 
-/* Walks the tree front to back. With any_hit it stops at the first hit. */
-static bool traverse(const fn_sah_tree *t, const fn_prims *prims, const fn_ray *ray, fn_hit *hit, bool any_hit,
-                     fn_trace_counts *counts)
-{
-    if (t->nnodes == 0) {
-        return false;
-    }
-    fn_ray r = *ray;
-    fn_ray_inv inv = fn_ray_inverse(&r);
-    /* The sign of 1/d, not of d, so that -0 counts as negative like the slab test does. */
-    bool dir_neg[3] = {inv.inv_dir.x < 0.0f, inv.inv_dir.y < 0.0f, inv.inv_dir.z < 0.0f};
-    uint32_t stack[FN_SAH_MAX_DEPTH];
-    uint32_t top = 0;
-    uint32_t node = 0;
-    bool found = false;
-    uint64_t visited = 0, tested = 0;
-    for (;;) {
-        const fn_sah_node *nd = &t->nodes[node];
-        visited++;
-        if (fn_bbox_intersect(nd->box, &r, &inv, NULL, NULL)) {
-            if (nd->count > 0) {
-                tested += nd->count;
-                for (uint32_t i = nd->offset; i < nd->offset + nd->count; ++i) {
-                    if (fn_prims_intersect(prims, t->prim_ids[i], &r, hit)) {
-                        found = true;
-                        if (any_hit) {
-                            break;
-                        }
-                        r.tmax = hit->t;
-                    }
-                }
-                if (found && any_hit) {
-                    break;
-                }
-            } else if (dir_neg[nd->axis]) {
-                stack[top++] = node + 1;
-                node = nd->offset;
-                continue;
-            } else {
-                stack[top++] = nd->offset;
-                node = node + 1;
-                continue;
-            }
-        }
-        if (top == 0) {
-            break;
-        }
-        node = stack[--top];
-    }
-    if (counts) {
-        counts->nodes_visited += visited;
-        counts->prims_tested += tested;
-    }
-    return found;
-}
-
 static bool sah_closest(const void *impl, const fn_prims *prims, const fn_ray *ray, fn_hit *hit,
                         fn_trace_counts *counts)
 {
-    return traverse(impl, prims, ray, hit, false, counts);
+    const fn_sah_tree *t = impl;
+    return fn_bvh2_traverse(t->nodes, t->nnodes, t->prim_ids, prims, ray, hit, false, counts);
 }
 
 static bool sah_any(const void *impl, const fn_prims *prims, const fn_ray *ray, fn_trace_counts *counts)
 {
+    const fn_sah_tree *t = impl;
     fn_hit hit;
-    return traverse(impl, prims, ray, &hit, true, counts);
+    return fn_bvh2_traverse(t->nodes, t->nnodes, t->prim_ids, prims, ray, &hit, true, counts);
 }
 
 const fn_accel_backend fn_accel_bvh_sah = {"bvh-sah", sah_params, sah_build, sah_closest, sah_any, sah_release};

@@ -5,19 +5,15 @@
 #define FN_BVH_SAH_BUILD_H
 
 #include "accel_backend.h"
+#include "bvh_binary.h"
 
 /* No leaf is deeper than this (root = 0), so traversal stacks of this many entries per level
  * suffice: past FN_SAH_DEPTH_SAH levels the builder splits at the median, which halves the count. */
-#define FN_SAH_MAX_DEPTH 128
+#define FN_SAH_MAX_DEPTH FN_BVH2_MAX_DEPTH
 #define FN_SAH_DEPTH_SAH 64
 #define FN_SAH_MAX_BINS 32
 
-typedef struct fn_sah_node {
-    fn_bbox box;
-    uint32_t offset; /* leaf: first index into prim_ids; inner: second child */
-    uint16_t count;  /* leaf: primitive count (>= 1); inner: 0 */
-    uint16_t axis;   /* inner: the split axis, for front-to-back order */
-} fn_sah_node;
+typedef fn_bvh2_node fn_sah_node;
 
 typedef struct fn_sah_config {
     uint32_t bins;
