@@ -13,6 +13,9 @@ add_library(furnace_engine STATIC
   src/materials/mirror.c
   src/materials/dielectric.c
   src/materials/phong.c
+  src/materials/ggx.c
+  src/materials/conductor.c
+  src/materials/rough_dielectric.c
   src/scene/scene.c
   src/scene/scene_json.c
   src/scene/mesh_import.c

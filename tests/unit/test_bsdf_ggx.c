@@ -11,9 +11,10 @@
  *     from ADAPTIVE Simpson integration of the pdf over each bin (not chi2.h's 4 x 4 midpoint grid,
  *     whose error on a lobe of alpha = 0.01, narrower than a bin, would reject correct code); the
  *     statistic, pooling and p-value are chi2.h's;
- *   - per sample: weight = eval |cos| / pdf (relative 1e-3; samples with pdf < 1e-6 are skipped and
- *     counted), the sample's pdf field = pdf(), weights finite and non-negative, pdf() > 0 where a
- *     sample landed (grazing samples, |cos theta_i| < 1e-3, are counted, not checked);
+ *   - per sample: weight = eval |cos| / pdf (relative 1e-3; samples with pdf < 1e-6 or grazing,
+ *     |cos theta_i| < 1e-3, are skipped and counted), weights finite and non-negative; the sample's
+ *     pdf field = pdf() and pdf() > 0 where a sample landed, but for 1e-5 of the samples (rounding
+ *     at the critical angle and at grazing microfacets, see assert_run_passes);
  *   - energy: E[weight] <= 1 + 3 standard errors. For the dielectric the transmitted weights are
  *     multiplied by etap^2 first: the model is the radiance BSDF whose f_t carries 1 / etap^2 (see
  *     rough_dielectric.c), so only R + T with that factor undone is the scattered fraction of energy.

@@ -7,7 +7,8 @@
 #include "material_model.h"
 
 static const fn_bsdf_model *const models[] = {&fn_model_lambert, &fn_model_black, &fn_model_mirror,
-                                             &fn_model_dielectric, &fn_model_phong};
+                                             &fn_model_dielectric, &fn_model_phong, &fn_model_conductor,
+                                             &fn_model_rough_dielectric};
 
 static bool rgb_in_unit_range(fn_rgb c)
 {

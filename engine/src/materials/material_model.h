@@ -34,5 +34,7 @@ extern const fn_bsdf_model fn_model_black;
 extern const fn_bsdf_model fn_model_mirror;
 extern const fn_bsdf_model fn_model_dielectric;
 extern const fn_bsdf_model fn_model_phong;
+extern const fn_bsdf_model fn_model_conductor;
+extern const fn_bsdf_model fn_model_rough_dielectric;
 
 #endif

@@ -1,0 +1,123 @@
+/* A rough conductor (metal): the GGX microfacet reflection model with height-correlated Smith
+ * masking-shadowing (Walter et al. 2007, Heitz 2014),
+ *     f(wo, wi) = F D(h) G2(wo, wi) / (4 |n.wo| |n.wi|),   h = (wo + wi) / |wo + wi|,
+ * with F = specular, a constant tint. There is no Fresnel term: this is what Cycles' Glossy BSDF
+ * (GGX) computes, so that scenes match their Cycles references; a white conductor then loses only
+ * the energy that single scattering misses (more at high roughness, where light that would bounce
+ * between microfacets is dropped). Parameters: specular in [0, 1] per channel, default (1, 1, 1);
+ * roughness in (0, 1], default 0.3, alpha = roughness^2 (clamped, see ggx.h).
+ *
+ * Two-sided: it reflects on the side wo is on (mirrored to the upper side in the local frame).
+ * Sampling draws a visible normal h for wo and reflects wo about it; the Jacobian of the reflection
+ * dh/dwi = 1 / (4 wo.h) gives pdf(wi) = D_wo(h) / (4 wo.h), and the weight simplifies to
+ * F G2(wo, wi) / G1(wo), computed directly rather than as a ratio of D's. */
+#include <stdio.h>
+
+#include "ggx.h"
+#include "material_model.h"
+
+#define CONDUCTOR_DEFAULT_ROUGHNESS 0.3f
+
+static bool unit_channel(float c) { return c >= 0.0f && c <= 1.0f; } /* false for NaN too */
+
+/* Local coordinates of wo and wi, mirrored so that wo is on the upper side. */
+static void conductor_local(const fn_shading *sh, fn_vec3 wo, fn_vec3 wi, fn_vec3 *lo, fn_vec3 *li)
+{
+    fn_ggx_frame f = fn_ggx_frame_of(sh->n);
+    *lo = fn_ggx_to_local(&f, wo);
+    *li = fn_ggx_to_local(&f, wi);
+    if (lo->z < 0.0f) {
+        lo->z = -lo->z;
+        li->z = -li->z;
+    }
+}
+
+static fn_rgb conductor_eval(const fn_material *m, const fn_shading *sh, fn_vec3 wo, fn_vec3 wi)
+{
+    fn_vec3 lo, li;
+    conductor_local(sh, wo, wi, &lo, &li);
+    if (!(lo.z > 0.0f) || !(li.z > 0.0f)) {
+        return fn_rgb3(0.0f, 0.0f, 0.0f); /* wi on the other side, or a grazing direction */
+    }
+    float alpha = fn_ggx_alpha(m->roughness);
+    fn_vec3 h = fn_normalize(fn_add(lo, li));
+    float f = fn_ggx_d(h, alpha) * fn_ggx_g2(lo, li, alpha) / (4.0f * lo.z * li.z);
+    return fn_rgb_scale(m->specular, f);
+}
+
+static float conductor_pdf(const fn_material *m, const fn_shading *sh, fn_vec3 wo, fn_vec3 wi)
+{
+    fn_vec3 lo, li;
+    conductor_local(sh, wo, wi, &lo, &li);
+    if (!(lo.z > 0.0f) || !(li.z > 0.0f)) {
+        return 0.0f;
+    }
+    float alpha = fn_ggx_alpha(m->roughness);
+    fn_vec3 h = fn_normalize(fn_add(lo, li));
+    float cos_oh = fn_dot(lo, h);
+    if (!(cos_oh > 0.0f)) {
+        return 0.0f;
+    }
+    return fn_ggx_pdf_visible(lo, h, alpha) / (4.0f * cos_oh);
+}
+
+static bool conductor_sample(const fn_material *m, const fn_shading *sh, fn_vec3 wo, float uc, float u1, float u2,
+                             fn_bsdf_sample *s)
+{
+    (void)uc; /* one lobe */
+    fn_ggx_frame f = fn_ggx_frame_of(sh->n);
+    fn_vec3 lo = fn_ggx_to_local(&f, wo);
+    bool below = lo.z < 0.0f;
+    if (below) {
+        lo.z = -lo.z;
+    }
+    if (!(lo.z > 0.0f)) {
+        return false; /* wo in the tangent plane sees no microfacet */
+    }
+    float alpha = fn_ggx_alpha(m->roughness);
+    fn_vec3 h = fn_ggx_sample_visible(lo, alpha, u1, u2);
+    float cos_oh = fn_dot(lo, h);
+    if (!(cos_oh > 0.0f)) {
+        return false;
+    }
+    fn_vec3 li = fn_sub(fn_scale(h, 2.0f * cos_oh), lo);
+    if (!(li.z > 0.0f)) {
+        return false; /* reflected below the horizon: the masking-shadowing loss of single scattering */
+    }
+    float pdf = fn_ggx_pdf_visible(lo, h, alpha) / (4.0f * cos_oh);
+    if (!(pdf > 0.0f) || !isfinite(pdf)) {
+        return false;
+    }
+    /* f |cos_i| / pdf = [F D G2 / (4 cos_o cos_i)] cos_i / [G1(wo) (wo.h) D / (4 cos_o (wo.h))] */
+    float g = fn_ggx_g2(lo, li, alpha) / fn_ggx_g1(lo, alpha);
+    if (below) {
+        li.z = -li.z;
+    }
+    s->wi = fn_ggx_to_world(&f, li);
+    s->weight = fn_rgb_scale(m->specular, g);
+    s->pdf = pdf;
+    s->delta = false;
+    return true;
+}
+
+static bool conductor_validate(fn_material *m, char *err, size_t errlen)
+{
+    fn_rgb c = m->specular;
+    if (fn_rgb_is_black(c)) {
+        m->specular = fn_rgb3(1.0f, 1.0f, 1.0f); /* zero means the default: a white metal */
+    } else if (!unit_channel(c.r) || !unit_channel(c.g) || !unit_channel(c.b)) {
+        snprintf(err, errlen, "conductor specular (%g, %g, %g) must lie in [0, 1]", (double)c.r, (double)c.g,
+                 (double)c.b);
+        return false;
+    }
+    if (m->roughness == 0.0f) {
+        m->roughness = CONDUCTOR_DEFAULT_ROUGHNESS;
+    } else if (!(m->roughness > 0.0f && m->roughness <= 1.0f)) {
+        snprintf(err, errlen, "conductor roughness %g must lie in (0, 1]", (double)m->roughness);
+        return false;
+    }
+    return true;
+}
+
+const fn_bsdf_model fn_model_conductor = {"conductor",      conductor_eval, conductor_pdf, conductor_sample, false,
+                                          conductor_validate};

@@ -1,0 +1,188 @@
+/* Rough glass: Walter et al. 2007 ("Microfacet Models for Refraction through Rough Surfaces") with
+ * the GGX distribution, height-correlated Smith G2 (ggx.h) and the exact dielectric Fresnel term at
+ * the microfacet normal; the formulation follows pbrt-v4's DielectricBxDF. Parameters: ior (inside;
+ * the side the geometric normal points to is outside, ior 1), default 1.5, finite, > 0 and not 1
+ * (an index-matched boundary passes light straight through, a delta this model has no lobe for);
+ * roughness in (0, 1], default 0.3, alpha = roughness^2 (clamped, see ggx.h). No tint.
+ *
+ * In the local frame (z = n) let etap = 1 for reflection and, for transmission, the ratio of the
+ * index on wi's side to the index on wo's side (ior when wo is outside, 1 / ior when inside). The
+ * generalised half vector h = normalize(etap wi + wo), turned to the upper side, is the microfacet
+ * normal that scatters wo into wi in both cases; pairs whose wo or wi lies behind h on its own side
+ * have no microfacet and get f = pdf = 0. With F = Fresnel(wo.h):
+ *     reflection    f_r = F D(h) G2 / (4 |cos_o| |cos_i|)
+ *     transmission  f_t = (1 - F) D(h) G2 |wi.h| |wo.h| / (|cos_o| |cos_i| (wi.h + wo.h / etap)^2) / etap^2
+ * G2 = 1 / (1 + Lambda(wo) + Lambda(wi)) for both, as in pbrt-v4 (for transmission this is an
+ * approximation of Heitz 2014's height-correlated form).
+ *
+ * Transport: f is the RADIANCE BSDF (pbrt-v4's TransportMode::Radiance). The 1 / etap^2 in f_t is
+ * the change of radiance across the boundary (L / ior^2 is conserved along a refracted ray), so a
+ * camera path entering glass carries (1 / ior^2) of the radiance arriving from inside. Hence a
+ * lossless boundary's weights do NOT average to 1 over both lobes: E[weight] = R + T / etap^2, and it
+ * is R + T (with etap^2 undone on the transmitted part) that is at most 1, and close to 1 at low
+ * roughness. Paths that enter and leave the glass pick up ior^2 and 1 / ior^2, which cancel.
+ *
+ * Sampling: a visible normal h for wo (seen from wo's side), then reflection with probability F and
+ * refraction with probability 1 - F, by uc. The Jacobians of the two maps from h to wi are
+ *     reflection    dh/dwi = 1 / (4 |wi.h|)                          (|wi.h| = |wo.h|)
+ *     transmission  dh/dwi = |wi.h| / (wi.h + wo.h / etap)^2          (Walter eq. 17, divided by etap^2
+ *                                                                       in numerator and denominator)
+ * so pdf = F D_wo(h) / (4 |wo.h|) + (1 - F) D_wo(h) |wi.h| / (wi.h + wo.h / etap)^2, only one of which
+ * is nonzero for a given wi. The weights simplify to G2 / G1(wo) and G2 / (G1(wo) etap^2). */
+#include <stdio.h>
+
+#include "ggx.h"
+#include "material_model.h"
+
+#define ROUGH_DIELECTRIC_DEFAULT_IOR 1.5f
+#define ROUGH_DIELECTRIC_DEFAULT_ROUGHNESS 0.3f
+
+/* The microfacet normal that scatters lo into li (local frame), with etap and the lobe; false when no
+ * microfacet does (grazing directions, or h behind wo or wi on their own sides). */
+static bool dielectric_half(fn_vec3 lo, fn_vec3 li, float eta, fn_vec3 *h, float *etap, bool *reflect)
+{
+    float cos_o = lo.z, cos_i = li.z;
+    if (cos_o == 0.0f || cos_i == 0.0f) {
+        return false;
+    }
+    *reflect = cos_o * cos_i > 0.0f;
+    *etap = *reflect ? 1.0f : (cos_o > 0.0f ? eta : 1.0f / eta);
+    fn_vec3 wm = fn_add(fn_scale(li, *etap), lo);
+    float len2 = fn_dot(wm, wm);
+    if (!(len2 > 0.0f)) {
+        return false;
+    }
+    wm = fn_scale(wm, 1.0f / sqrtf(len2));
+    if (wm.z < 0.0f) {
+        wm = fn_neg(wm);
+    }
+    if (!(fn_dot(wm, li) * cos_i > 0.0f) || !(fn_dot(wm, lo) * cos_o > 0.0f)) {
+        return false;
+    }
+    *h = wm;
+    return true;
+}
+
+/* wo as the visible-normal density sees it: from its own side, so mirrored through the origin when
+ * it is inside (the microfacets it sees then face away from it). */
+static fn_vec3 viewer(fn_vec3 lo) { return lo.z < 0.0f ? fn_neg(lo) : lo; }
+
+static fn_rgb rough_dielectric_eval(const fn_material *m, const fn_shading *sh, fn_vec3 wo, fn_vec3 wi)
+{
+    fn_ggx_frame fr = fn_ggx_frame_of(sh->n);
+    fn_vec3 lo = fn_ggx_to_local(&fr, wo), li = fn_ggx_to_local(&fr, wi), h;
+    float etap;
+    bool reflect;
+    if (!dielectric_half(lo, li, m->ior, &h, &etap, &reflect)) {
+        return fn_rgb3(0.0f, 0.0f, 0.0f);
+    }
+    float alpha = fn_ggx_alpha(m->roughness);
+    float cos_oh = fn_dot(lo, h), cos_ih = fn_dot(li, h);
+    float fresnel = fn_ggx_fresnel_dielectric(cos_oh, m->ior);
+    float dg = fn_ggx_d(h, alpha) * fn_ggx_g2(lo, li, alpha);
+    float f;
+    if (reflect) {
+        f = fresnel * dg / (4.0f * fabsf(lo.z * li.z));
+    } else {
+        float denom = cos_ih + cos_oh / etap;
+        f = (1.0f - fresnel) * dg * fabsf(cos_ih * cos_oh) / (fabsf(lo.z * li.z) * denom * denom);
+        f /= etap * etap; /* radiance transport, see the top of the file */
+    }
+    return fn_rgb3(f, f, f);
+}
+
+static float rough_dielectric_pdf(const fn_material *m, const fn_shading *sh, fn_vec3 wo, fn_vec3 wi)
+{
+    fn_ggx_frame fr = fn_ggx_frame_of(sh->n);
+    fn_vec3 lo = fn_ggx_to_local(&fr, wo), li = fn_ggx_to_local(&fr, wi), h;
+    float etap;
+    bool reflect;
+    if (!dielectric_half(lo, li, m->ior, &h, &etap, &reflect)) {
+        return 0.0f;
+    }
+    float alpha = fn_ggx_alpha(m->roughness);
+    float cos_oh = fn_dot(lo, h), cos_ih = fn_dot(li, h);
+    float fresnel = fn_ggx_fresnel_dielectric(cos_oh, m->ior);
+    float pdf_h = fn_ggx_pdf_visible(viewer(lo), h, alpha);
+    if (reflect) {
+        return fresnel * pdf_h / (4.0f * fabsf(cos_oh));
+    }
+    float denom = cos_ih + cos_oh / etap;
+    return (1.0f - fresnel) * pdf_h * fabsf(cos_ih) / (denom * denom);
+}
+
+static bool rough_dielectric_sample(const fn_material *m, const fn_shading *sh, fn_vec3 wo, float uc, float u1,
+                                    float u2, fn_bsdf_sample *s)
+{
+    fn_ggx_frame fr = fn_ggx_frame_of(sh->n);
+    fn_vec3 lo = fn_ggx_to_local(&fr, wo);
+    if (lo.z == 0.0f) {
+        return false;
+    }
+    float alpha = fn_ggx_alpha(m->roughness);
+    fn_vec3 v = viewer(lo);
+    fn_vec3 h = fn_ggx_sample_visible(v, alpha, u1, u2);
+    float cos_oh = fn_dot(lo, h); /* has the sign of lo.z: h faces wo's side */
+    float pdf_h = fn_ggx_pdf_visible(v, h, alpha);
+    if (cos_oh == 0.0f || !(pdf_h > 0.0f)) {
+        return false;
+    }
+    float fresnel = fn_ggx_fresnel_dielectric(cos_oh, m->ior);
+    fn_vec3 li;
+    float pdf, weight;
+    if (uc < fresnel) {
+        li = fn_sub(fn_scale(h, 2.0f * cos_oh), lo);
+        if (!(li.z * lo.z > 0.0f)) {
+            return false; /* reflected through the macro surface */
+        }
+        pdf = fresnel * pdf_h / (4.0f * fabsf(cos_oh));
+        weight = fn_ggx_g2(lo, li, alpha) / fn_ggx_g1(lo, alpha);
+    } else {
+        /* Snell at h, with nn the side of h that wo is on */
+        float etap = cos_oh > 0.0f ? m->ior : 1.0f / m->ior;
+        fn_vec3 nn = cos_oh > 0.0f ? h : fn_neg(h);
+        float c = fabsf(cos_oh);
+        float sin2_t = (1.0f - c * c) / (etap * etap);
+        if (sin2_t >= 1.0f) {
+            return false; /* total internal reflection, where fresnel = 1 and uc < 1 chose reflection */
+        }
+        float cos_t = sqrtf(fmaxf(0.0f, 1.0f - sin2_t));
+        li = fn_add(fn_scale(lo, -1.0f / etap), fn_scale(nn, c / etap - cos_t));
+        if (!(li.z * lo.z < 0.0f)) {
+            return false; /* refracted back to wo's side of the macro surface */
+        }
+        float cos_ih = fn_dot(li, h);
+        float denom = cos_ih + cos_oh / etap;
+        pdf = (1.0f - fresnel) * pdf_h * fabsf(cos_ih) / (denom * denom);
+        weight = fn_ggx_g2(lo, li, alpha) / (fn_ggx_g1(lo, alpha) * etap * etap);
+    }
+    if (!(pdf > 0.0f) || !isfinite(pdf)) {
+        return false;
+    }
+    s->wi = fn_normalize(fn_ggx_to_world(&fr, li));
+    s->weight = fn_rgb3(weight, weight, weight);
+    s->pdf = pdf;
+    s->delta = false;
+    return true;
+}
+
+static bool rough_dielectric_validate(fn_material *m, char *err, size_t errlen)
+{
+    if (m->ior == 0.0f) {
+        m->ior = ROUGH_DIELECTRIC_DEFAULT_IOR;
+    } else if (!(m->ior > 0.0f) || !isfinite(m->ior) || m->ior == 1.0f) {
+        snprintf(err, errlen, "rough-dielectric ior %g must be finite, positive and not 1", (double)m->ior);
+        return false;
+    }
+    if (m->roughness == 0.0f) {
+        m->roughness = ROUGH_DIELECTRIC_DEFAULT_ROUGHNESS;
+    } else if (!(m->roughness > 0.0f && m->roughness <= 1.0f)) {
+        snprintf(err, errlen, "rough-dielectric roughness %g must lie in (0, 1]", (double)m->roughness);
+        return false;
+    }
+    return true;
+}
+
+const fn_bsdf_model fn_model_rough_dielectric = {"rough-dielectric",      rough_dielectric_eval,
+                                                 rough_dielectric_pdf,    rough_dielectric_sample,
+                                                 false,                   rough_dielectric_validate};
