@@ -5,6 +5,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include <math.h>
 #include <string.h>
 
 #include "fn_render.h"
@@ -88,12 +89,41 @@ static void test_one_and_two_threads_identical(void **state)
     fn_film_release(c);
 }
 
-static void test_brute_and_bvh_identical(void **state)
+/* Every backend of ours calls the same intersection routines, so the image is the same bytes. */
+static void test_every_backend_identical(void **state)
 {
     setup *s = *state;
     fn_film *a = render(s, "brute", 2, 0, 4, NULL);
-    fn_film *b = render(s, "bvh", 2, 0, 4, NULL);
-    assert_films_identical(a, b);
+    const char *names[] = {"bvh", "bvh-median", "bvh-sah", "bvh-wide", "kdtree", "grid"};
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
+        fn_film *b = render(s, names[i], 2, 0, 4, NULL);
+        assert_films_identical(a, b);
+        fn_film_release(b);
+    }
+    fn_film_release(a);
+}
+
+/* Embree's float arithmetic differs in the last bits, so its image is equal in distribution: the
+ * image means agree within 4 combined standard errors (two-sided alpha about 6e-5) per channel. */
+static void test_embree_statistically_equal(void **state)
+{
+    setup *s = *state;
+    fn_film *a = render(s, "bvh", 2, 0, 16, NULL);
+    fn_film *b = render(s, "embree", 2, 16, 16, NULL); /* independent samples: the next 16 */
+    double ma[3] = {0, 0, 0}, mb[3] = {0, 0, 0}, va[3] = {0, 0, 0}, vb[3] = {0, 0, 0};
+    for (uint32_t y = 0; y < 40; ++y) {
+        for (uint32_t x = 0; x < 40; ++x) {
+            fn_rgb m1 = fn_film_mean(a, x, y), m2 = fn_film_mean(b, x, y);
+            fn_rgb v1 = fn_film_variance_of_mean(a, x, y), v2 = fn_film_variance_of_mean(b, x, y);
+            ma[0] += m1.r, ma[1] += m1.g, ma[2] += m1.b, mb[0] += m2.r, mb[1] += m2.g, mb[2] += m2.b;
+            va[0] += v1.r, va[1] += v1.g, va[2] += v1.b, vb[0] += v2.r, vb[1] += v2.g, vb[2] += v2.b;
+        }
+    }
+    for (int c = 0; c < 3; ++c) {
+        double z = fabs(ma[c] - mb[c]) / sqrt(va[c] + vb[c]);
+        print_message("embree vs bvh, channel %d: means %.6f %.6f, z %.2f\n", c, ma[c] / 1600, mb[c] / 1600, z);
+        assert_true(z < 4.0);
+    }
     fn_film_release(a);
     fn_film_release(b);
 }
@@ -156,7 +186,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_one_and_two_threads_identical),
-        cmocka_unit_test(test_brute_and_bvh_identical),
+        cmocka_unit_test(test_every_backend_identical),
+        cmocka_unit_test(test_embree_statistically_equal),
         cmocka_unit_test(test_split_sample_range_identical),
         cmocka_unit_test(test_seed_changes_image),
         cmocka_unit_test(test_bad_settings),
