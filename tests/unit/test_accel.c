@@ -42,16 +42,60 @@ static void free_soup(soup *s)
     free(s->spheres);
 }
 
+/* Brute force and one other backend built over the same primitives. */
+typedef struct pair {
+    fn_context *ctx;
+    fn_accel *ref, *acc;
+    const fn_prims *prims;
+    const char *name;
+} pair;
+
+static pair pair_open(const fn_prims *prims, const char *name)
+{
+    pair p = {fn_context_create(), NULL, NULL, prims, name};
+    assert_int_equal(fn_accel_create(p.ctx, "brute", &p.ref), FN_OK);
+    assert_int_equal(fn_accel_create(p.ctx, name, &p.acc), FN_OK);
+    assert_int_equal(fn_accel_build(p.ref, prims), FN_OK);
+    assert_int_equal(fn_accel_build(p.acc, prims), FN_OK);
+    return p;
+}
+
+static void pair_close(pair *p)
+{
+    fn_accel_release(p->ref);
+    fn_accel_release(p->acc);
+    fn_context_release(p->ctx);
+}
+
+/* Checks one ray: the same hit or miss, a bit-equal t (the same intersection routine), the same
+ * primitive unless another one is hit at exactly that t, and any hit agreeing. Returns the hit. */
+static bool pair_check(const pair *p, const fn_ray *ray, int index)
+{
+    fn_hit a = {0}, b = {0};
+    bool ha = fn_accel_closest_hit(p->ref, ray, &a);
+    bool hb = fn_accel_closest_hit(p->acc, ray, &b);
+    if (ha != hb) {
+        fail_msg("%s: ray %d: brute %s, %s %s", p->name, index, ha ? "hit" : "missed", p->name, hb ? "hit" : "missed");
+    }
+    if (ha) {
+        assert_true(a.t == b.t);
+        if (a.prim != b.prim) {
+            fn_hit c;
+            fn_ray again = *ray;
+            again.tmax = INFINITY;
+            assert_true(fn_prims_intersect(p->prims, b.prim, &again, &c) && c.t == a.t);
+        }
+    }
+    assert_int_equal(fn_accel_any_hit(p->ref, ray), ha);
+    assert_int_equal(fn_accel_any_hit(p->acc, ray), ha);
+    return ha;
+}
+
 /* Compares closest and any hit of `name` against brute force on random rays. */
 static void compare_with_brute(const fn_prims *prims, const char *name, uint64_t seed, int nrays,
                                double min_hit_fraction)
 {
-    fn_context *ctx = fn_context_create();
-    fn_accel *ref = NULL, *acc = NULL;
-    assert_int_equal(fn_accel_create(ctx, "brute", &ref), FN_OK);
-    assert_int_equal(fn_accel_create(ctx, name, &acc), FN_OK);
-    assert_int_equal(fn_accel_build(ref, prims), FN_OK);
-    assert_int_equal(fn_accel_build(acc, prims), FN_OK);
+    pair p = pair_open(prims, name);
     fn_rng r = fn_rng_seeded(seed, 2);
     int hits = 0;
     for (int i = 0; i < nrays; ++i) {
@@ -64,31 +108,11 @@ static void compare_with_brute(const fn_prims *prims, const char *name, uint64_t
         if (i % 5 == 0) {
             ray.tmax = 5.0f * fn_rng_float(&r);
         }
-        fn_hit a = {0}, b = {0};
-        bool ha = fn_accel_closest_hit(ref, &ray, &a);
-        bool hb = fn_accel_closest_hit(acc, &ray, &b);
-        if (ha != hb) {
-            fail_msg("%s: ray %d: brute %s, %s %s", name, i, ha ? "hit" : "missed", name, hb ? "hit" : "missed");
-        }
-        if (ha) {
-            hits++;
-            /* Same intersection routine, so t is bit-equal; the primitive may differ only at a tie. */
-            assert_true(a.t == b.t);
-            if (a.prim != b.prim) {
-                fn_hit c;
-                fn_ray again = ray;
-                again.tmax = INFINITY;
-                assert_true(fn_prims_intersect(prims, b.prim, &again, &c) && c.t == a.t);
-            }
-        }
-        assert_int_equal(fn_accel_any_hit(ref, &ray), fn_accel_any_hit(acc, &ray));
-        assert_int_equal(fn_accel_any_hit(acc, &ray), ha);
+        hits += pair_check(&p, &ray, i);
     }
     /* the test means something only if enough rays hit */
     assert_true(hits >= min_hit_fraction * nrays);
-    fn_accel_release(ref);
-    fn_accel_release(acc);
-    fn_context_release(ctx);
+    pair_close(&p);
 }
 
 static const char *const trees[] = {"bvh", "bvh-median", "bvh-sah", "bvh-wide", "kdtree", "grid"};
@@ -207,12 +231,7 @@ static soup make_sphere_mesh(uint32_t rings)
 static void check_edges_and_vertices(const char *name)
 {
     soup s = make_sphere_mesh(24);
-    fn_context *ctx = fn_context_create();
-    fn_accel *ref, *acc;
-    assert_int_equal(fn_accel_create(ctx, "brute", &ref), FN_OK);
-    assert_int_equal(fn_accel_create(ctx, name, &acc), FN_OK);
-    assert_int_equal(fn_accel_build(ref, &s.prims), FN_OK);
-    assert_int_equal(fn_accel_build(acc, &s.prims), FN_OK);
+    pair p = pair_open(&s.prims, name);
     fn_rng r = fn_rng_seeded(77, 3);
     for (uint32_t i = 0; i < s.prims.ntriangles; ++i) {
         const fn_triangle *t = &s.tris[i];
@@ -221,19 +240,11 @@ static void check_edges_and_vertices(const char *name)
             fn_vec3 origins[2] = {fn_v3(0, 0, 0), fn_scale(random_direction(&r), 3.0f)};
             for (int o = 0; o < 2; ++o) {
                 fn_ray ray = {origins[o], fn_sub(targets[k], origins[o]), 0.0f, INFINITY};
-                fn_hit a, b;
-                bool ha = fn_accel_closest_hit(ref, &ray, &a), hb = fn_accel_closest_hit(acc, &ray, &b);
-                assert_int_equal(ha, hb);
-                if (ha) {
-                    assert_true(a.t == b.t);
-                }
-                assert_int_equal(fn_accel_any_hit(acc, &ray), ha);
+                (void)pair_check(&p, &ray, (int)i);
             }
         }
     }
-    fn_accel_release(ref);
-    fn_accel_release(acc);
-    fn_context_release(ctx);
+    pair_close(&p);
     free_soup(&s);
 }
 
@@ -241,32 +252,19 @@ static void check_edges_and_vertices(const char *name)
 static void check_rays_from_surfaces(const char *name)
 {
     soup s = make_soup(31, 3000, 20, 0.5f);
-    fn_context *ctx = fn_context_create();
-    fn_accel *ref, *acc;
-    assert_int_equal(fn_accel_create(ctx, "brute", &ref), FN_OK);
-    assert_int_equal(fn_accel_create(ctx, name, &acc), FN_OK);
-    assert_int_equal(fn_accel_build(ref, &s.prims), FN_OK);
-    assert_int_equal(fn_accel_build(acc, &s.prims), FN_OK);
+    pair p = pair_open(&s.prims, name);
     fn_rng r = fn_rng_seeded(5, 9);
     for (int i = 0; i < 3000; ++i) {
         const fn_triangle *t = &s.tris[(uint32_t)i % s.prims.ntriangles];
         float b1 = fn_rng_float(&r), b2 = fn_rng_float(&r) * (1.0f - b1);
-        fn_vec3 p = fn_add(fn_add(fn_scale(t->v0, 1.0f - b1 - b2), fn_scale(t->v1, b1)), fn_scale(t->v2, b2));
-        fn_ray ray = {p, random_direction(&r), 0.0f, INFINITY};
+        fn_vec3 on = fn_add(fn_add(fn_scale(t->v0, 1.0f - b1 - b2), fn_scale(t->v1, b1)), fn_scale(t->v2, b2));
+        fn_ray ray = {on, random_direction(&r), 0.0f, INFINITY};
         if (i % 4 == 0) {
             ray.dir = fn_v3(0.0f, i % 8 == 0 ? 1.0f : -1.0f, 0.0f); /* axis-parallel from a surface */
         }
-        fn_hit a, b;
-        bool ha = fn_accel_closest_hit(ref, &ray, &a), hb = fn_accel_closest_hit(acc, &ray, &b);
-        assert_int_equal(ha, hb);
-        if (ha) {
-            assert_true(a.t == b.t);
-        }
-        assert_int_equal(fn_accel_any_hit(acc, &ray), ha);
+        (void)pair_check(&p, &ray, i);
     }
-    fn_accel_release(ref);
-    fn_accel_release(acc);
-    fn_context_release(ctx);
+    pair_close(&p);
     free_soup(&s);
 }
 
@@ -300,34 +298,20 @@ static void scale_soup(soup *s, float k)
     }
 }
 
-/* compare_with_brute's rays live in [-12, 12]^3; scaled scenes get scaled rays through a wrapper. */
+/* A soup scaled by k, with compare_with_brute's rays scaled the same way. */
 static void compare_scaled(const char *name, float k)
 {
     soup s = make_soup(61, 4000, 40, 0.8f);
     scale_soup(&s, k);
-    fn_context *ctx = fn_context_create();
-    fn_accel *ref, *acc;
-    assert_int_equal(fn_accel_create(ctx, "brute", &ref), FN_OK);
-    assert_int_equal(fn_accel_create(ctx, name, &acc), FN_OK);
-    assert_int_equal(fn_accel_build(ref, &s.prims), FN_OK);
-    assert_int_equal(fn_accel_build(acc, &s.prims), FN_OK);
+    pair p = pair_open(&s.prims, name);
     fn_rng r = fn_rng_seeded(8, 8);
     int hits = 0;
     for (int i = 0; i < 3000; ++i) {
         fn_ray ray = {fn_scale(random_point(&r, 12.0f), k), random_direction(&r), 0.0f, INFINITY};
-        fn_hit a, b;
-        bool ha = fn_accel_closest_hit(ref, &ray, &a), hb = fn_accel_closest_hit(acc, &ray, &b);
-        assert_int_equal(ha, hb);
-        if (ha) {
-            hits++;
-            assert_true(a.t == b.t);
-        }
-        assert_int_equal(fn_accel_any_hit(acc, &ray), ha);
+        hits += pair_check(&p, &ray, i);
     }
     assert_true(hits > 300);
-    fn_accel_release(ref);
-    fn_accel_release(acc);
-    fn_context_release(ctx);
+    pair_close(&p);
     free_soup(&s);
 }
 
