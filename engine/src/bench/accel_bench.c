@@ -320,10 +320,14 @@ static void validate(accel_result *first, size_t count)
                 const trace_result *rt = &ref->trace[s][m];
                 snprintf(tr->reference, sizeof tr->reference, "%s", ref->accel);
                 if (strcmp(r->accel, "embree") == 0) {
-                    /* at most 1 in 10^4 rays may change hit or miss at an edge; t within 1e-5 */
+                    /* At most 1 in 10^4 rays (+1) may differ at an edge, by hit or miss or by which of
+                     * two overlapping triangles is nearer; each such ray may move the sum of t by
+                     * about a mean t. The other rays' t agree to 1e-5. */
+                    double allowed = 1e-4 * (double)rt->hits + 1.0;
+                    double mean_t = rt->hits > 0 ? fabs(rt->sum_t) / (double)rt->hits : 0.0;
                     double dh = fabs((double)tr->hits - (double)rt->hits);
                     double dt = fabs(tr->sum_t - rt->sum_t);
-                    tr->valid = dh <= 1e-4 * (double)rt->hits + 1.0 && dt <= 1e-5 * fabs(rt->sum_t) + 1e-3;
+                    tr->valid = dh <= allowed && dt <= 1e-5 * fabs(rt->sum_t) + allowed * mean_t + 1e-3;
                 } else {
                     tr->valid = tr->hits == rt->hits && tr->sum_t == rt->sum_t;
                 }
