@@ -73,10 +73,29 @@ static inline double chi2_gamma_q(double a, double x)
 /* The per-test significance that keeps the family-wise rate at alpha over n tests. */
 static inline double chi2_sidak(double alpha, int n) { return 1.0 - pow(1.0 - alpha, 1.0 / n); }
 
-static inline int chi2_compare_expected(const void *a, const void *b)
+/* Pearson's statistic over ncells (expected, observed) pairs, the cells expecting fewer than 5
+ * pooled into one; fills chi2, dof and p_value. */
+static inline void chi2_statistic(chi2_result *r, const double *pairs, int ncells)
 {
-    double x = ((const double *)a)[0], y = ((const double *)b)[0];
-    return (x > y) - (x < y);
+    double pool_e = 0.0, pool_o = 0.0, chi2 = 0.0;
+    int cells = 0;
+    for (int k = 0; k < ncells; ++k) {
+        double e = pairs[2 * k], o = pairs[2 * k + 1];
+        if (e < 5.0) {
+            pool_e += e;
+            pool_o += o;
+            continue;
+        }
+        chi2 += (o - e) * (o - e) / e;
+        cells++;
+    }
+    if (pool_e > 0.0) {
+        chi2 += (pool_o - pool_e) * (pool_o - pool_e) / pool_e;
+        cells++;
+    }
+    r->chi2 = chi2;
+    r->dof = cells - 1;
+    r->p_value = r->dof > 0 ? chi2_gamma_q(0.5 * r->dof, 0.5 * chi2) : 1.0;
 }
 
 /* Runs the test around unit normal n with theta_bins x phi_bins bins over the whole sphere. */
@@ -138,26 +157,7 @@ static inline chi2_result chi2_directions_sub(chi2_sample_fn sample, chi2_pdf_fn
     /* the refused samples against the pdf's missing mass */
     pairs[2 * nb] = fmax(0.0, (1.0 - r.pdf_integral) * (double)nsamples);
     pairs[2 * nb + 1] = (double)(nsamples - produced - r.outside);
-    qsort(pairs, (size_t)nb + 1, 2 * sizeof(double), chi2_compare_expected);
-    double pool_e = 0.0, pool_o = 0.0, chi2 = 0.0;
-    int cells = 0;
-    for (int k = 0; k <= nb; ++k) {
-        double e = pairs[2 * k], o = pairs[2 * k + 1];
-        if (e < 5.0) {
-            pool_e += e;
-            pool_o += o;
-            continue;
-        }
-        chi2 += (o - e) * (o - e) / e;
-        cells++;
-    }
-    if (pool_e > 0.0) {
-        chi2 += (pool_o - pool_e) * (pool_o - pool_e) / pool_e;
-        cells++;
-    }
-    r.chi2 = chi2;
-    r.dof = cells - 1;
-    r.p_value = r.dof > 0 ? chi2_gamma_q(0.5 * r.dof, 0.5 * chi2) : 1.0;
+    chi2_statistic(&r, pairs, nb + 1);
     free(observed);
     free(pairs);
     return r;

@@ -308,25 +308,7 @@ static run_result run_case(const bsdf_case *c, uint64_t seed)
     }
     pairs[2 * nb] = fmax(0.0, (1.0 - r.chi2.pdf_integral) * N_SAMPLES);
     pairs[2 * nb + 1] = (double)r.refused;
-    double pool_e = 0.0, pool_o = 0.0, chi2 = 0.0;
-    int cells = 0;
-    for (int k = 0; k <= nb; ++k) {
-        double e = pairs[2 * k], o = pairs[2 * k + 1];
-        if (e < 5.0) {
-            pool_e += e;
-            pool_o += o;
-            continue;
-        }
-        chi2 += (o - e) * (o - e) / e;
-        cells++;
-    }
-    if (pool_e > 0.0) {
-        chi2 += (pool_o - pool_e) * (pool_o - pool_e) / pool_e;
-        cells++;
-    }
-    r.chi2.chi2 = chi2;
-    r.chi2.dof = cells - 1;
-    r.chi2.p_value = r.chi2.dof > 0 ? chi2_gamma_q(0.5 * r.chi2.dof, 0.5 * chi2) : 1.0;
+    chi2_statistic(&r.chi2, pairs, nb + 1);
     free(observed);
     free(pairs);
     return r;
