@@ -20,6 +20,7 @@
 
 #include "fn_context.h"
 #include "fn_rng.h"
+#include "chi2.h"
 #include "fn_sampling.h"
 #include "materials/material_model.h"
 
@@ -56,58 +57,9 @@ static fn_material make_material(const fn_bsdf_model *model, fn_rgb albedo, fn_r
 
 static bool same_side(fn_vec3 n, fn_vec3 a, fn_vec3 b) { return fn_dot(n, a) * fn_dot(n, b) > 0.0f; }
 
-/* ---- the chi-square p-value: the regularised upper incomplete gamma Q(a, x) ---- */
+/* ---- the chi-square p-value: the regularised upper incomplete gamma Q(a, x) of chi2.h ---- */
 
-/* Series for P(a, x), good for x < a + 1 (Numerical Recipes gser). */
-static double gamma_p_series(double a, double x)
-{
-    double ap = a, term = 1.0 / a, sum = term;
-    for (int i = 0; i < 10000; ++i) {
-        ap += 1.0;
-        term *= x / ap;
-        sum += term;
-        if (fabs(term) < fabs(sum) * 1e-15) {
-            break;
-        }
-    }
-    return sum * exp(-x + a * log(x) - lgamma(a));
-}
-
-/* Continued fraction for Q(a, x), good for x >= a + 1 (Numerical Recipes gcf, modified Lentz). */
-static double gamma_q_fraction(double a, double x)
-{
-    const double tiny = 1e-300;
-    double b = x + 1.0 - a, c = 1.0 / tiny, d = 1.0 / b, h = d;
-    for (int i = 1; i < 10000; ++i) {
-        double an = -i * (i - a);
-        b += 2.0;
-        d = an * d + b;
-        if (fabs(d) < tiny) {
-            d = tiny;
-        }
-        c = b + an / c;
-        if (fabs(c) < tiny) {
-            c = tiny;
-        }
-        d = 1.0 / d;
-        double delta = d * c;
-        h *= delta;
-        if (fabs(delta - 1.0) < 1e-15) {
-            break;
-        }
-    }
-    return exp(-x + a * log(x) - lgamma(a)) * h;
-}
-
-static double gamma_q(double a, double x)
-{
-    if (x <= 0.0) {
-        return 1.0;
-    }
-    return x < a + 1.0 ? 1.0 - gamma_p_series(a, x) : gamma_q_fraction(a, x);
-}
-
-static double chi2_p_value(double chi2, int dof) { return gamma_q(0.5 * dof, 0.5 * chi2); }
+static double chi2_p_value(double chi2, int dof) { return chi2_gamma_q(0.5 * dof, 0.5 * chi2); }
 
 static void test_chi2_p_value(void **state)
 {
@@ -141,14 +93,14 @@ static void test_chi2_p_value(void **state)
  * Sidak's correction keeps the chance of any false rejection at 1 %. */
 #define CHI2_TESTS 13
 
-static double chi2_alpha(void) { return 1.0 - pow(1.0 - 0.01, 1.0 / CHI2_TESTS); }
+static double chi2_alpha(void) { return chi2_sidak(0.01, CHI2_TESTS); }
 
-typedef struct chi2_result {
+typedef struct bsdf_chi2_result {
     double chi2, p, pdf_integral;
     int dof;
     long lost;          /* sample() returned false */
     char failure[256];  /* a hard failure (domain, weight, pdf = 0 where sampled), or "" */
-} chi2_result;
+} bsdf_chi2_result;
 
 typedef struct pdf_integrand {
     const fn_bsdf_model *model;
@@ -226,7 +178,7 @@ static int by_expected(const void *a, const void *b)
     return (ea > eb) - (ea < eb);
 }
 
-static bool chi2_fail(chi2_result *r, const char *why, long i)
+static bool chi2_fail(bsdf_chi2_result *r, const char *why, long i)
 {
     snprintf(r->failure, sizeof r->failure, "sample %ld: %s", i, why);
     return false;
@@ -235,7 +187,7 @@ static bool chi2_fail(chi2_result *r, const char *why, long i)
 /* Draws CHI2_SAMPLES samples at wo and compares their histogram with the integral of pdf() over each
  * bin. Returns whether the model passes: no hard failure and p >= the Sidak-corrected alpha. */
 static bool chi2_test(const fn_bsdf_model *model, const fn_material *m, const fn_shading *sh, fn_vec3 wo,
-                      uint64_t seed, chi2_result *r)
+                      uint64_t seed, bsdf_chi2_result *r)
 {
     memset(r, 0, sizeof *r);
     const double bin_cos = 2.0 / CHI2_COS_BINS, bin_phi = 2.0 * TEST_PI / CHI2_PHI_BINS;
@@ -322,7 +274,7 @@ static bool chi2_test(const fn_bsdf_model *model, const fn_material *m, const fn
     return ok && r->p >= chi2_alpha();
 }
 
-static void print_chi2(const char *what, const chi2_result *r)
+static void print_chi2(const char *what, const bsdf_chi2_result *r)
 {
     print_message("  chi2 %-40s chi2 = %9.1f dof = %4d p = %.3g  pdf integral = %.5f lost = %ld %s\n", what,
                   r->chi2, r->dof, r->p, r->pdf_integral, r->lost, r->failure);
@@ -799,7 +751,7 @@ static void test_phong_chi2(void **state)
         fn_material m = phong(fn_rgb3(0.5f, 0.3f, 0.2f), fn_rgb3(0.3f, 0.4f, 0.2f), (float)phong_exponents[e]);
         for (int k = 0; k < 4; ++k) {
             fn_vec3 wo = dir_at(sh.n, phong_cosines[k], 0.9);
-            chi2_result r;
+            bsdf_chi2_result r;
             bool ok = chi2_test(&fn_model_phong, &m, &sh, wo, 100 + 4 * e + k, &r);
             char what[64];
             snprintf(what, sizeof what, "phong e = %g, cos_o = %+.1f", phong_exponents[e], phong_cosines[k]);
@@ -818,7 +770,7 @@ static void test_phong_chi2_rejects_injected_bugs(void **state)
     fn_material mixed = phong(fn_rgb3(0.5f, 0.3f, 0.2f), fn_rgb3(0.3f, 0.4f, 0.2f), 20.0f);
     fn_material glossy = phong(fn_rgb3(0, 0, 0), fn_rgb3(0.8f, 0.8f, 0.8f), 20.0f);
     fn_vec3 oblique = dir_at(sh.n, 0.3, 0.9);
-    chi2_result r;
+    bsdf_chi2_result r;
 
     fn_bsdf_model doubled = fn_model_phong;
     doubled.pdf = pdf_doubled;
