@@ -7,6 +7,16 @@
 
 enum { EXIT_OK = 0, EXIT_RUNTIME = 1, EXIT_USAGE = 2 };
 
+/* One subcommand: its name, a one-line summary for furnace --help, its entry point (argv[0] is
+ * the command's name) and its own usage text. */
+typedef struct fn_command {
+    const char *name;
+    const char *synopsis;
+    const char *summary;
+    int (*run)(int argc, char **argv);
+    void (*usage)(FILE *out);
+} fn_command;
+
 int cmd_render(int argc, char **argv);
 void cmd_render_usage(FILE *out);
 int cmd_bench(int argc, char **argv);

@@ -5,21 +5,38 @@
 #include "commands.h"
 #include "fn_context.h"
 
+/* One line per subcommand. */
+static const fn_command commands[] = {
+    {"render", "render SCENE.json", "render a scene to a float EXR (and optionally a PNG)", cmd_render,
+     cmd_render_usage},
+    {"bench", "bench", "compare accelerators on shared ray sets", cmd_bench, cmd_bench_usage},
+    {"trace", "trace SCENE.json", "trace rays from a text file through an accelerator, write the hits",
+     cmd_trace, cmd_trace_usage},
+};
+enum { NCOMMANDS = sizeof commands / sizeof commands[0] };
+
+static const fn_command *find_command(const char *name)
+{
+    for (int i = 0; i < NCOMMANDS; ++i) {
+        if (strcmp(name, commands[i].name) == 0) {
+            return &commands[i];
+        }
+    }
+    return NULL;
+}
+
 static void usage(FILE *out)
 {
-    fprintf(out,
-            "usage: furnace <command> [options]\n"
-            "\n"
-            "commands:\n"
-            "  render SCENE.json   render a scene to a float EXR (and optionally a PNG)\n"
-            "  bench               compare accelerators on shared ray sets\n"
-            "  trace SCENE.json    trace rays from a text file through an accelerator, write the hits\n"
-            "\n"
-            "options:\n"
-            "  --help              show this help (furnace <command> --help for a command's)\n"
-            "  --version           show the version\n"
-            "\n"
-            "exit codes: 0 success, 1 runtime or input error, 2 usage error\n");
+    fprintf(out, "usage: furnace <command> [options]\n\ncommands:\n");
+    for (int i = 0; i < NCOMMANDS; ++i) {
+        fprintf(out, "  %-20s %s\n", commands[i].synopsis, commands[i].summary);
+    }
+    fprintf(out, "\n"
+                 "options:\n"
+                 "  --help               show this help (furnace <command> --help for a command's)\n"
+                 "  --version            show the version\n"
+                 "\n"
+                 "exit codes: 0 success, 1 runtime or input error, 2 usage error\n");
 }
 
 int main(int argc, char **argv)
@@ -30,12 +47,9 @@ int main(int argc, char **argv)
     }
     const char *cmd = argv[1];
     if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) {
-        if (argc > 2 && strcmp(argv[2], "render") == 0) {
-            cmd_render_usage(stdout);
-        } else if (argc > 2 && strcmp(argv[2], "bench") == 0) {
-            cmd_bench_usage(stdout);
-        } else if (argc > 2 && strcmp(argv[2], "trace") == 0) {
-            cmd_trace_usage(stdout);
+        const fn_command *c = argc > 2 ? find_command(argv[2]) : NULL;
+        if (c) {
+            c->usage(stdout);
         } else {
             usage(stdout);
         }
@@ -45,14 +59,9 @@ int main(int argc, char **argv)
         printf("furnace %s\n", fn_version());
         return EXIT_OK;
     }
-    if (strcmp(cmd, "render") == 0) {
-        return cmd_render(argc - 1, argv + 1);
-    }
-    if (strcmp(cmd, "bench") == 0) {
-        return cmd_bench(argc - 1, argv + 1);
-    }
-    if (strcmp(cmd, "trace") == 0) {
-        return cmd_trace(argc - 1, argv + 1);
+    const fn_command *c = find_command(cmd);
+    if (c) {
+        return c->run(argc - 1, argv + 1);
     }
     fprintf(stderr, "furnace: unknown command '%s'\n", cmd);
     usage(stderr);
