@@ -20,6 +20,12 @@ add_library(furnace_engine STATIC
   src/scene/scene_json.c
   src/scene/mesh_import.c
   src/scene/file_hash.c
+  src/lights/light.c
+  src/lights/point.c
+  src/lights/spot.c
+  src/lights/environment.c
+  src/lights/area_triangle.c
+  src/lights/area_sphere.c
   src/accel/accel.c
   src/accel/brute.c
   src/accel/bvh_binary.c

@@ -49,6 +49,8 @@ bool fn_material_sample(const fn_material *m, const fn_shading *sh, fn_vec3 wo, 
                         fn_bsdf_sample *s);
 /* Whether every lobe is a delta (mirror, smooth glass): light sampling cannot help there. */
 bool fn_material_is_specular(const fn_material *m);
+/* Whether light can pass through to the other side (glass). */
+bool fn_material_transmits(const fn_material *m);
 /* Radiance leaving the surface towards w (unit, pointing away from it); n is the geometric normal. */
 fn_rgb fn_material_emitted(const fn_material *m, fn_vec3 n, fn_vec3 w);
 bool fn_material_is_emissive(const fn_material *m);

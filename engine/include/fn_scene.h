@@ -8,6 +8,7 @@
 #include "fn_camera.h"
 #include "fn_context.h"
 #include "fn_geometry.h"
+#include "fn_light.h"
 #include "fn_material.h"
 
 typedef struct fn_scene fn_scene;
@@ -46,17 +47,28 @@ const fn_material *fn_scene_prim_material(const fn_scene *scene, uint32_t prim);
 const char *fn_scene_hash(const fn_scene *scene);
 const char *fn_scene_path(const fn_scene *scene);
 
-/* Emitters for next-event estimation: emissive primitives sampled uniformly by area. */
-typedef struct fn_light_sample {
-    fn_vec3 p, n;   /* the point and its unit geometric normal */
-    fn_vec3 p_error; /* bound on the rounding error of p */
-    uint32_t prim;
-    float pdf_area; /* with respect to area over all emitters: 1 / total emissive area */
-} fn_light_sample;
+/* Lights (fn_light.h): declared lights, then one area light per emissive primitive. */
+fn_status fn_scene_add_light(fn_scene *scene, const fn_light_desc *light);
+uint32_t fn_scene_light_count(const fn_scene *scene);
+fn_light_kind fn_scene_light_kind(const fn_scene *scene, uint32_t light);
+const fn_light_desc *fn_scene_light_desc(const fn_scene *scene, uint32_t light);
+/* The probability with which light sampling picks this light (its share of the power). */
+float fn_scene_light_pmf(const fn_scene *scene, uint32_t light);
 
+/* Emissive primitives and their total area. */
 uint32_t fn_scene_emitter_count(const fn_scene *scene);
 float fn_scene_emitter_area(const fn_scene *scene);
-/* Picks an emitter by area with u0 and a point on it with (u1, u2). False when there are none. */
-bool fn_scene_sample_emitter(const fn_scene *scene, float u0, float u1, float u2, fn_light_sample *ls);
+
+/* Next-event estimation: u0 picks a light by power, (u1, u2) a point or direction on it, for a
+ * receiver at ref. False when there is no light or the sample carries nothing. */
+bool fn_scene_sample_light(const fn_scene *scene, fn_vec3 ref, float u0, float u1, float u2, fn_light_sample *ls);
+/* The sample of one point or spot light for a receiver at ref (pdf 1); false for other lights. */
+bool fn_scene_delta_light_sample(const fn_scene *scene, uint32_t light, fn_vec3 ref, fn_light_sample *ls);
+/* The solid-angle density with which fn_scene_sample_light yields direction wi from ref to the
+ * point p (unit normal n) of primitive prim: 0 if prim does not emit. For MIS. */
+float fn_scene_light_pdf_prim(const fn_scene *scene, fn_vec3 ref, uint32_t prim, fn_vec3 p, fn_vec3 n, fn_vec3 wi);
+/* Radiance arriving from direction dir of rays that leave the scene (black without environment). */
+fn_rgb fn_scene_environment(const fn_scene *scene, fn_vec3 dir);
+float fn_scene_light_pdf_environment(const fn_scene *scene, fn_vec3 dir);
 
 #endif

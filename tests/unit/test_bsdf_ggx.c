@@ -707,23 +707,23 @@ static void test_injected_bugs_are_caught(void **state)
     (void)state;
     const fn_bsdf_model *cd = &fn_model_conductor, *dl = &fn_model_rough_dielectric;
     const bug bugs[] = {
-        {"conductor-pdf-x2", {"conductor", cd->eval, pdf_twice_conductor, cd->sample, false, cd->validate}, false},
+        {"conductor-pdf-x2", {"conductor", cd->eval, pdf_twice_conductor, cd->sample, false, cd->validate, false}, false},
         {"dielectric-pdf-x2",
-         {"rough-dielectric", dl->eval, pdf_twice_dielectric, dl->sample, false, dl->validate},
+         {"rough-dielectric", dl->eval, pdf_twice_dielectric, dl->sample, false, dl->validate, true},
          false},
-        {"conductor-sample-D", {"conductor", cd->eval, cd->pdf, sample_d_conductor, false, cd->validate}, false},
+        {"conductor-sample-D", {"conductor", cd->eval, cd->pdf, sample_d_conductor, false, cd->validate, false}, false},
         {"dielectric-sample-D",
-         {"rough-dielectric", dl->eval, dl->pdf, sample_d_dielectric, false, dl->validate},
+         {"rough-dielectric", dl->eval, dl->pdf, sample_d_dielectric, false, dl->validate, true},
          false},
         {"conductor-pdf-swapped",
-         {"conductor", cd->eval, pdf_swapped_conductor, cd->sample, false, cd->validate},
+         {"conductor", cd->eval, pdf_swapped_conductor, cd->sample, false, cd->validate, false},
          false},
         {"dielectric-pdf-swapped",
-         {"rough-dielectric", dl->eval, pdf_swapped_dielectric, dl->sample, false, dl->validate},
+         {"rough-dielectric", dl->eval, pdf_swapped_dielectric, dl->sample, false, dl->validate, true},
          false},
-        {"conductor-eval-no-G", {"conductor", eval_no_g_conductor, cd->pdf, cd->sample, false, cd->validate}, true},
+        {"conductor-eval-no-G", {"conductor", eval_no_g_conductor, cd->pdf, cd->sample, false, cd->validate, false}, true},
         {"dielectric-eval-no-G",
-         {"rough-dielectric", eval_no_g_dielectric, dl->pdf, dl->sample, false, dl->validate},
+         {"rough-dielectric", eval_no_g_dielectric, dl->pdf, dl->sample, false, dl->validate, true},
          true},
     };
     /* at 60 degrees, where visible and plain normals differ (at normal incidence they coincide) */

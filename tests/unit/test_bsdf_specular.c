@@ -596,7 +596,7 @@ static bool inverted_eta_sample(const fn_material *m, const fn_shading *sh, fn_v
 }
 
 static const fn_bsdf_model inverted_eta_model = {"dielectric-inverted-eta", NULL, NULL, inverted_eta_sample, true,
-                                                 NULL};
+                                                 NULL, true};
 
 static void test_dielectric_fresnel(void **state)
 {

@@ -14,7 +14,7 @@
 #include "test_support.h"
 
 #define NSAMPLES 1000000
-#define NTESTS 10 /* the passing tests below (6 warps, 2 Lambert, 2 emitters), for the Sidak correction */
+#define NTESTS 11 /* the passing tests below (6 warps, 2 Lambert, 3 lights), for the Sidak correction */
 
 static double alpha(void) { return chi2_sidak(0.01, NTESTS); }
 
@@ -133,17 +133,23 @@ static void test_lambert(void **state)
     fn_context_release(ctx);
 }
 
-/* Emitter sampling as next-event estimation sees it: directions from a point x towards points
- * drawn by area on the emitters; the solid-angle pdf is the sum over the emitter points along the
- * direction of r^2 / (|cos theta'| A_total). For a sphere that density is singular at the
- * silhouette, which a bin integral cannot follow, so the sphere is tested from its centre, where
- * uniform area sampling must give uniform directions. */
+/* Light sampling as next-event estimation sees it. Triangles: points by area, so the solid-angle
+ * pdf is the sum over the emitter points along the direction of pmf r^2 / (|cos theta'| A), with
+ * pmf / A = 1 / A_total for emitters of equal radiance (lights are picked by power). Sphere from
+ * outside: uniform in the subtended cone, pdf 1 / (2 pi (1 - cos theta_max)) inside it. Sphere from
+ * its centre: points by area, which must give uniform directions. The pdfs here are computed
+ * independently of src/lights/, and compared with fn_scene_light_pdf_prim as well. */
+typedef enum light_mode { LIGHT_TRIANGLES, LIGHT_SPHERE_OUTSIDE, LIGHT_SPHERE_CENTRE } light_mode;
+
 typedef struct light_case {
     const fn_scene *scene;
     fn_vec3 x;
-    bool no_sqrt; /* injected: triangle warp with b1 = 1 - u1 (no square root) */
-    bool from_centre;
+    light_mode mode;
+    bool no_sqrt;   /* injected: triangle warp with b1 = 1 - u1 (no square root) */
+    bool wrong_cone; /* injected: cone sampled with cos theta = 1 - u (1 - cos max)^2 */
 } light_case;
+
+static const fn_sphere light_sphere = {{0.3f, 0.2f, 2.0f}, 0.8f};
 
 static bool light_sample(void *user, fn_rng *rng, fn_vec3 *w)
 {
@@ -153,33 +159,38 @@ static bool light_sample(void *user, fn_rng *rng, fn_vec3 *w)
     if (c->no_sqrt) {
         u1 = u1 * u1; /* fn_sample_uniform_triangle takes sqrt(u1): squaring first removes it */
     }
-    if (!fn_scene_sample_emitter(c->scene, u0, u1, u2, &ls)) {
+    if (c->wrong_cone) {
+        u1 = u1 * u1;
+    }
+    if (!fn_scene_sample_light(c->scene, c->x, u0, u1, u2, &ls)) {
         return false;
     }
-    *w = fn_normalize(fn_sub(ls.p, c->x));
+    *w = ls.wi;
     return true;
 }
 
 static double light_pdf(void *user, fn_vec3 w)
 {
     const light_case *c = user;
-    if (c->from_centre) {
+    if (c->mode == LIGHT_SPHERE_CENTRE) {
         return 1.0 / (4.0 * M_PI);
+    }
+    if (c->mode == LIGHT_SPHERE_OUTSIDE) {
+        fn_vec3 d = fn_sub(light_sphere.centre, c->x);
+        double dist = fn_length(d), r = light_sphere.radius;
+        double cos_max = sqrt(1.0 - r * r / (dist * dist));
+        double cos_w = fn_dot(fn_scale(d, (float)(1.0 / dist)), w);
+        return cos_w > cos_max ? 1.0 / (2.0 * M_PI * (1.0 - cos_max)) : 0.0;
     }
     const fn_prims *p = fn_scene_prims(c->scene);
     double area = fn_scene_emitter_area(c->scene), pdf = 0.0;
     for (uint32_t i = 0; i < fn_prims_count(p); ++i) {
-        /* every crossing of the ray with the emitter, near and far (sphere backs are sampled too) */
         fn_ray ray = {c->x, w, 0.0f, INFINITY};
-        for (int k = 0; k < 2; ++k) {
-            fn_hit h;
-            if (!fn_prims_intersect(p, i, &ray, &h)) {
-                break;
-            }
+        fn_hit h;
+        if (fn_prims_intersect(p, i, &ray, &h)) {
             fn_surface_point sp = fn_prims_surface_point(p, &ray, &h);
             double cos_l = fabs(fn_dot(sp.n, w));
             pdf += (double)h.t * h.t / (cos_l * area);
-            ray.tmin = h.t * (1.0f + 1e-5f);
         }
     }
     return pdf;
@@ -189,11 +200,10 @@ static fn_scene *light_scene(fn_context *ctx, bool sphere)
 {
     fn_scene *s;
     assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
-    fn_material_desc d = {.model = "emission", .emission = fn_rgb3(1, 1, 1)};
+    fn_material_desc d = {.model = "emission", .emission = fn_rgb3(1, 1, 1), .two_sided_emission = true};
     uint32_t mat = test_add_material(s, ctx, d);
     if (sphere) {
-        fn_sphere sp = {fn_v3(0.3f, 0.2f, 2.0f), 0.8f};
-        assert_int_equal(fn_scene_add_sphere(s, &sp, mat), FN_OK);
+        assert_int_equal(fn_scene_add_sphere(s, &light_sphere, mat), FN_OK);
     } else {
         fn_triangle t1 = {fn_v3(-1, -0.5f, 1.5f), fn_v3(1.2f, -0.7f, 2.0f), fn_v3(0.1f, 1.3f, 1.2f)};
         fn_triangle t2 = {fn_v3(-2, -2, 3), fn_v3(-1, -2, 3), fn_v3(-2, -1, 2.5f)};
@@ -207,20 +217,58 @@ static fn_scene *light_scene(fn_context *ctx, bool sphere)
     return s;
 }
 
-static void test_emitter_sampling(void **state)
+/* The scene's own pdf (used for MIS) agrees with the independent one at sampled directions. */
+static void check_scene_pdf(const light_case *c)
+{
+    fn_rng rng = fn_rng_for_sample(99, 0, 0);
+    const fn_prims *p = fn_scene_prims(c->scene);
+    for (int k = 0; k < 200; ++k) {
+        fn_vec3 w;
+        if (!light_sample((void *)c, &rng, &w)) {
+            continue;
+        }
+        fn_ray ray = {c->x, w, 0.0f, INFINITY};
+        fn_hit h;
+        double own = 0.0;
+        for (uint32_t i = 0; i < fn_prims_count(p); ++i) {
+            fn_ray r = ray;
+            if (fn_prims_intersect(p, i, &r, &h)) {
+                fn_surface_point sp = fn_prims_surface_point(p, &r, &h);
+                own += fn_scene_light_pdf_prim(c->scene, c->x, i, sp.p, sp.n, w);
+            }
+        }
+        double expected = light_pdf((void *)c, w);
+        if (!(fabs(own - expected) <= 1e-3 * expected)) print_error("mode %d: own %g expected %g\n", c->mode, own, expected);
+        assert_true(fabs(own - expected) <= 1e-3 * expected);
+    }
+}
+
+static void test_light_sampling(void **state)
 {
     (void)state;
     fn_context *ctx = fn_context_create();
-    for (int sphere = 0; sphere < 2; ++sphere) {
-        fn_scene *s = light_scene(ctx, sphere);
-        light_case c = {s, sphere ? fn_v3(0.3f, 0.2f, 2.0f) : fn_v3(0.05f, -0.1f, 0.0f), false, sphere};
+    for (int mode = LIGHT_TRIANGLES; mode <= LIGHT_SPHERE_CENTRE; ++mode) {
+        fn_scene *s = light_scene(ctx, mode != LIGHT_TRIANGLES);
+        fn_vec3 x = mode == LIGHT_SPHERE_CENTRE ? light_sphere.centre : fn_v3(0.05f, -0.1f, 0.0f);
+        light_case c = {s, x, mode, false, false};
         /* Fine bins: the emitters cover a small solid angle. */
-        chi2_result r = chi2_directions_sub(light_sample, light_pdf, &c, fn_v3(0, 0, 1), NSAMPLES, 100, 100, 24, 30 + sphere);
-        assert_true(chi2_passes(&r, alpha(), sphere ? "sphere emitter" : "triangle emitters"));
-        if (!sphere) {
+        chi2_result r = chi2_directions_sub(light_sample, light_pdf, &c, fn_v3(0, 0, 1), NSAMPLES, 100, 100, 24,
+                                            30 + mode);
+        assert_true(chi2_passes(&r, alpha(), mode == LIGHT_TRIANGLES ? "triangle lights"
+                                             : mode == LIGHT_SPHERE_OUTSIDE ? "sphere light, cone"
+                                                                            : "sphere light, from inside"));
+        if (mode != LIGHT_SPHERE_CENTRE) {
+            check_scene_pdf(&c);
+        }
+        if (mode == LIGHT_TRIANGLES) {
             c.no_sqrt = true;
             r = chi2_directions_sub(light_sample, light_pdf, &c, fn_v3(0, 0, 1), NSAMPLES, 100, 100, 24, 40);
             assert_true(r.p_value < 1e-12); /* injected: the triangle warp without its square root */
+        }
+        if (mode == LIGHT_SPHERE_OUTSIDE) {
+            c.wrong_cone = true;
+            r = chi2_directions_sub(light_sample, light_pdf, &c, fn_v3(0, 0, 1), NSAMPLES, 100, 100, 24, 41);
+            assert_true(r.p_value < 1e-12); /* injected: a non-uniform cone */
         }
         fn_scene_release(s);
     }
@@ -233,7 +281,7 @@ int main(void)
         cmocka_unit_test(test_warps),
         cmocka_unit_test(test_warps_reject_injected_bugs),
         cmocka_unit_test(test_lambert),
-        cmocka_unit_test(test_emitter_sampling),
+        cmocka_unit_test(test_light_sampling),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -4,18 +4,39 @@
 
 #include "fn_integrator.h"
 
+#define FN_INTEGRATOR_MAX_PARAMS 4
+
+typedef struct fn_integrator_param {
+    const char *name;
+    double default_value, min, max;
+    const char *meaning;
+} fn_integrator_param;
+
 typedef struct fn_integrator_algo {
     const char *name;
+    const char *summary;
     fn_rgb (*radiance)(const fn_integrator *integ, const fn_scene *scene, const fn_accel *accel,
                        const fn_ray *ray, fn_rng *rng, fn_path_counters *counters);
+    /* Settable numbers, NULL-name terminated; their values are in integ->params, same order. */
+    fn_integrator_param params[FN_INTEGRATOR_MAX_PARAMS + 1];
+    /* Work done once per scene before rendering (shadow maps); NULL when none. */
+    fn_status (*prepare)(fn_context *ctx, fn_integrator *integ, const fn_scene *scene, const fn_accel *accel);
+    void (*release_state)(void *state);
 } fn_integrator_algo;
 
 struct fn_integrator {
     const fn_integrator_algo *algo;
     uint32_t max_depth;
     fn_fault fault;
+    double params[FN_INTEGRATOR_MAX_PARAMS];
+    const fn_scene *prepared_for; /* the scene prepare ran for */
+    void *state;                  /* what prepare built */
 };
 
 extern const fn_integrator_algo fn_integrator_path;
+extern const fn_integrator_algo fn_integrator_path_uniform;
+extern const fn_integrator_algo fn_integrator_path_uniform_rr;
+extern const fn_integrator_algo fn_integrator_path_nee;
+extern const fn_integrator_algo fn_integrator_path_mis;
 
 #endif

@@ -1,10 +1,18 @@
-/* Path tracing of the rendering equation. At every vertex, direct light by next-event estimation
- * (a point chosen uniformly by area over all emitters, converted to solid angle by
- * cos theta cos theta' / r^2, and a shadow ray); indirect light by sampling the BSDF (cosine-weighted
- * hemisphere for Lambert); Russian roulette from the third bounce, dividing by the survival
- * probability so the estimator stays unbiased. Emitters hit by bounce rays are not counted again,
- * next-event estimation having accounted for them, except after a delta bounce (mirror, smooth
- * glass), which light sampling cannot follow. */
+/* Path tracing of the rendering equation, in the textbook's steps, each registered under its own
+ * name so that the harness can compare their cost and noise (all converge to the same image):
+ *
+ *   path-uniform     directions uniform over the hemisphere on wo's side (the sphere for materials
+ *                    that transmit); light is found only by hitting it; paths end at max_depth.
+ *   path-uniform-rr  the same with Russian roulette.
+ *   path-nee         BSDF importance sampling (cosine-weighted for Lambert) and next-event
+ *                    estimation: one light chosen by power, one point on it, a shadow ray;
+ *                    emitters hit by bounce rays are then not counted again, except after a delta
+ *                    bounce, which light sampling cannot follow. Russian roulette.
+ *   path-mis, path   both strategies for every vertex, weighted by the power heuristic (Veach 1997):
+ *                    w_light = p_light^2 / (p_light^2 + p_bsdf^2) and the converse. Russian roulette.
+ *
+ * Russian roulette starts at the third bounce with survival probability min(1, max throughput)
+ * and divides by it, so the estimator stays unbiased. Delta lights (point, spot) have no MIS. */
 #include "fn_sampling.h"
 #include "integrator_algo.h"
 
@@ -13,81 +21,144 @@
 #define SHADOW_EPSILON 1e-4f
 #define RR_START_DEPTH 3
 
-static fn_rgb direct_light(const fn_integrator *integ, const fn_scene *scene, const fn_accel *accel,
-                           const fn_surface_point *sp, const fn_material *mat, fn_vec3 wo, fn_rng *rng,
-                           fn_path_counters *counters)
+typedef struct path_variant {
+    bool uniform; /* uniform directions instead of BSDF importance sampling */
+    bool rr;
+    bool nee;
+    bool mis;
+} path_variant;
+
+static float power_heuristic(float f, float g)
+{
+    float f2 = f * f, g2 = g * g;
+    return f2 + g2 > 0.0f ? f2 / (f2 + g2) : 0.0f;
+}
+
+/* Whether the segment from the surface point to the light sample is unblocked. */
+static bool unoccluded(const fn_accel *accel, const fn_surface_point *sp, const fn_light_sample *ls,
+                       fn_path_counters *counters)
+{
+    fn_vec3 from = fn_offset_origin(sp, ls->wi);
+    fn_ray shadow;
+    if (isinf(ls->dist)) {
+        shadow = (fn_ray){from, ls->wi, 0.0f, INFINITY};
+    } else {
+        fn_surface_point light_sp = {ls->p, ls->n, ls->p_error};
+        fn_vec3 to = ls->delta ? ls->p : fn_offset_origin(&light_sp, fn_neg(ls->wi));
+        shadow = (fn_ray){from, fn_sub(to, from), 0.0f, 1.0f - SHADOW_EPSILON};
+    }
+    counters->rays++;
+    return !fn_accel_any_hit(accel, &shadow);
+}
+
+/* Next-event estimation at one vertex, MIS-weighted against BSDF sampling when asked. */
+static fn_rgb direct_light(const fn_integrator *integ, const path_variant *v, const fn_scene *scene,
+                           const fn_accel *accel, const fn_surface_point *sp, const fn_material *mat, fn_vec3 wo,
+                           fn_rng *rng, fn_path_counters *counters)
 {
     const fn_rgb black = fn_rgb3(0.0f, 0.0f, 0.0f);
     float u0 = fn_rng_float(rng), u1 = fn_rng_float(rng), u2 = fn_rng_float(rng);
     fn_light_sample ls;
-    if (!fn_scene_sample_emitter(scene, u0, u1, u2, &ls)) {
+    if (!fn_scene_sample_light(scene, sp->p, u0, u1, u2, &ls)) {
         return black;
     }
-    fn_vec3 to_light = fn_sub(ls.p, sp->p);
-    float dist2 = fn_dot(to_light, to_light);
-    if (!(dist2 > 0.0f)) {
-        return black;
-    }
-    fn_vec3 wi = fn_scale(to_light, 1.0f / sqrtf(dist2));
-    fn_rgb le = fn_material_emitted(fn_scene_prim_material(scene, ls.prim), ls.n, fn_neg(wi));
     fn_shading sh = {sp->p, sp->n};
-    fn_rgb f = fn_material_eval(mat, &sh, wo, wi);
-    if (fn_rgb_is_black(le) || fn_rgb_is_black(f)) {
+    fn_rgb f = fn_material_eval(mat, &sh, wo, ls.wi);
+    if (fn_rgb_is_black(f)) {
         return black;
     }
-    float cos_surface = integ->fault == FN_FAULT_NO_SURFACE_COSINE ? 1.0f : fabsf(fn_dot(sp->n, wi));
-    float cos_light = integ->fault == FN_FAULT_NO_LIGHT_COSINE ? 1.0f : fabsf(fn_dot(ls.n, wi));
-    float g = cos_surface * cos_light / dist2;
-
-    fn_surface_point light_sp = {ls.p, ls.n, ls.p_error};
-    fn_vec3 from = fn_offset_origin(sp, wi);
-    fn_vec3 to = fn_offset_origin(&light_sp, fn_neg(wi));
-    fn_ray shadow = {from, fn_sub(to, from), 0.0f, 1.0f - SHADOW_EPSILON};
-    counters->rays++;
-    if (fn_accel_any_hit(accel, &shadow)) {
+    float cos_surface = integ->fault == FN_FAULT_NO_SURFACE_COSINE ? 1.0f : fabsf(fn_dot(sp->n, ls.wi));
+    float cos_light_fix = 1.0f;
+    if (integ->fault == FN_FAULT_NO_LIGHT_COSINE && !ls.delta && !isinf(ls.dist)) {
+        /* the pdf holds 1 / |cos theta'|: undoing it drops the emitter's cosine */
+        cos_light_fix = 1.0f / fabsf(fn_dot(ls.n, ls.wi));
+    }
+    if (!unoccluded(accel, sp, &ls, counters)) {
         return black;
     }
-    return fn_rgb_scale(fn_rgb_mul(f, le), g / ls.pdf_area);
+    float weight = 1.0f;
+    if (v->mis && !ls.delta) {
+        weight = power_heuristic(ls.pdf, fn_material_pdf(mat, &sh, wo, ls.wi));
+    }
+    return fn_rgb_scale(fn_rgb_mul(f, ls.li), weight * cos_surface * cos_light_fix / ls.pdf);
 }
 
-static fn_rgb path_radiance(const fn_integrator *integ, const fn_scene *scene, const fn_accel *accel,
-                            const fn_ray *camera_ray, fn_rng *rng, fn_path_counters *counters)
+/* A direction uniform over wo's hemisphere (or the sphere), weighted f |cos| / pdf. */
+static bool sample_uniform(const fn_material *mat, const fn_shading *sh, fn_vec3 wo, float u1, float u2,
+                           fn_bsdf_sample *bs)
+{
+    bool sphere = fn_material_transmits(mat);
+    fn_vec3 side = fn_dot(sh->n, wo) < 0.0f ? fn_neg(sh->n) : sh->n;
+    fn_vec3 local = sphere ? fn_sample_uniform_sphere(u1, u2) : fn_sample_uniform_hemisphere(u1, u2);
+    bs->wi = fn_local_to_world(local, side);
+    bs->pdf = sphere ? 1.0f / (4.0f * FN_PI) : 1.0f / (2.0f * FN_PI);
+    bs->delta = false;
+    bs->weight = fn_rgb_scale(fn_material_eval(mat, sh, wo, bs->wi), fabsf(fn_dot(sh->n, bs->wi)) / bs->pdf);
+    return true;
+}
+
+static fn_rgb trace(const fn_integrator *integ, const path_variant *v, const fn_scene *scene,
+                    const fn_accel *accel, const fn_ray *camera_ray, fn_rng *rng, fn_path_counters *counters)
 {
     const fn_prims *prims = fn_scene_prims(scene);
     fn_rgb radiance = fn_rgb3(0.0f, 0.0f, 0.0f);
     fn_rgb throughput = fn_rgb3(1.0f, 1.0f, 1.0f);
     fn_ray ray = *camera_ray;
-    bool count_emission = true; /* the camera ray, and rays leaving a delta lobe */
+    /* How emission found by this ray is weighted: 1 for the camera ray, after a delta bounce and
+     * without light sampling; the MIS weight of the BSDF sample with MIS; 0 with plain NEE. */
+    bool previous_delta = true;
+    float previous_pdf = 0.0f;
+    fn_vec3 previous_p = ray.org;
     for (uint32_t depth = 0;; ++depth) {
         fn_hit hit;
         counters->rays++;
-        if (!fn_accel_closest_hit(accel, &ray, &hit)) {
-            break; /* no environment light yet: the background is black */
-        }
-        fn_surface_point sp = fn_prims_surface_point(prims, &ray, &hit);
-        const fn_material *mat = fn_scene_prim_material(scene, hit.prim);
+        bool found = fn_accel_closest_hit(accel, &ray, &hit);
         fn_vec3 wo = fn_neg(fn_normalize(ray.dir));
-        if (count_emission) {
-            radiance = fn_rgb_add(radiance, fn_rgb_mul(throughput, fn_material_emitted(mat, sp.n, wo)));
+        fn_surface_point sp;
+        fn_rgb le;
+        float light_pdf = 0.0f;
+        if (found) {
+            sp = fn_prims_surface_point(prims, &ray, &hit);
+            le = fn_material_emitted(fn_scene_prim_material(scene, hit.prim), sp.n, wo);
+            if (v->mis && !previous_delta && !fn_rgb_is_black(le)) {
+                light_pdf = fn_scene_light_pdf_prim(scene, previous_p, hit.prim, sp.p, sp.n, fn_neg(wo));
+            }
+        } else {
+            le = fn_scene_environment(scene, ray.dir);
+            if (v->mis && !previous_delta && !fn_rgb_is_black(le)) {
+                light_pdf = fn_scene_light_pdf_environment(scene, fn_neg(wo));
+            }
         }
-        if (depth >= integ->max_depth) {
+        if (!fn_rgb_is_black(le)) {
+            float w = 1.0f;
+            if (!previous_delta && v->nee) {
+                w = v->mis ? power_heuristic(previous_pdf, light_pdf) : 0.0f;
+            }
+            radiance = fn_rgb_add(radiance, fn_rgb_scale(fn_rgb_mul(throughput, le), w));
+        }
+        if (!found || depth >= integ->max_depth) {
             break;
         }
-        if (!fn_material_is_specular(mat)) {
-            fn_rgb direct = direct_light(integ, scene, accel, &sp, mat, wo, rng, counters);
+        const fn_material *mat = fn_scene_prim_material(scene, hit.prim);
+        if (v->nee && !fn_material_is_specular(mat)) {
+            fn_rgb direct = direct_light(integ, v, scene, accel, &sp, mat, wo, rng, counters);
             radiance = fn_rgb_add(radiance, fn_rgb_mul(throughput, direct));
         }
 
         float uc = fn_rng_float(rng), u1 = fn_rng_float(rng), u2 = fn_rng_float(rng);
         fn_bsdf_sample bs;
         fn_shading sh = {sp.p, sp.n};
-        if (!fn_material_sample(mat, &sh, wo, uc, u1, u2, &bs)) {
+        bool ok = v->uniform && !fn_material_is_specular(mat) ? sample_uniform(mat, &sh, wo, u1, u2, &bs)
+                                                              : fn_material_sample(mat, &sh, wo, uc, u1, u2, &bs);
+        if (!ok || fn_rgb_is_black(bs.weight)) {
             break;
         }
         throughput = fn_rgb_mul(throughput, bs.weight);
-        count_emission = bs.delta;
+        previous_delta = bs.delta;
+        previous_pdf = bs.pdf;
+        previous_p = sp.p;
         float u_rr = fn_rng_float(rng);
-        if (depth + 1 >= RR_START_DEPTH) {
+        if (v->rr && depth + 1 >= RR_START_DEPTH) {
             float survive = fminf(1.0f, fn_rgb_max(throughput));
             if (!(u_rr < survive)) {
                 break;
@@ -101,4 +172,28 @@ static fn_rgb path_radiance(const fn_integrator *integ, const fn_scene *scene, c
     return radiance;
 }
 
-const fn_integrator_algo fn_integrator_path = {"path", path_radiance};
+#define PATH_VARIANT(fn, ...)                                                                                    \
+    static fn_rgb fn(const fn_integrator *integ, const fn_scene *scene, const fn_accel *accel, const fn_ray *ray, \
+                     fn_rng *rng, fn_path_counters *counters)                                                    \
+    {                                                                                                            \
+        static const path_variant v = {__VA_ARGS__};                                                             \
+        return trace(integ, &v, scene, accel, ray, rng, counters);                                               \
+    }
+
+PATH_VARIANT(radiance_uniform, .uniform = true)
+PATH_VARIANT(radiance_uniform_rr, .uniform = true, .rr = true)
+PATH_VARIANT(radiance_nee, .rr = true, .nee = true)
+PATH_VARIANT(radiance_mis, .rr = true, .nee = true, .mis = true)
+
+const fn_integrator_algo fn_integrator_path_uniform = {
+    "path-uniform", "uniform hemisphere sampling; light only by hitting it", radiance_uniform, {{0}}, NULL, NULL};
+const fn_integrator_algo fn_integrator_path_uniform_rr = {
+    "path-uniform-rr", "path-uniform with Russian roulette", radiance_uniform_rr, {{0}}, NULL, NULL};
+const fn_integrator_algo fn_integrator_path_nee = {
+    "path-nee", "BSDF sampling plus light sampling (next-event estimation), Russian roulette", radiance_nee,
+    {{0}}, NULL, NULL};
+const fn_integrator_algo fn_integrator_path_mis = {
+    "path-mis", "BSDF and light sampling combined by MIS (power heuristic), Russian roulette", radiance_mis,
+    {{0}}, NULL, NULL};
+const fn_integrator_algo fn_integrator_path = {
+    "path", "the default path tracer: path-mis", radiance_mis, {{0}}, NULL, NULL};

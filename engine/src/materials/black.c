@@ -20,4 +20,4 @@ static bool black_sample(const fn_material *m, const fn_shading *sh, fn_vec3 wo,
     return false;
 }
 
-const fn_bsdf_model fn_model_black = {"emission", black_eval, black_pdf, black_sample, false, NULL};
+const fn_bsdf_model fn_model_black = {"emission", black_eval, black_pdf, black_sample, false, NULL, false};

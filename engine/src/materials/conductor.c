@@ -120,4 +120,4 @@ static bool conductor_validate(fn_material *m, char *err, size_t errlen)
 }
 
 const fn_bsdf_model fn_model_conductor = {"conductor",      conductor_eval, conductor_pdf, conductor_sample, false,
-                                          conductor_validate};
+                                          conductor_validate, false};

@@ -112,4 +112,4 @@ static bool dielectric_validate(fn_material *m, char *err, size_t errlen)
 }
 
 const fn_bsdf_model fn_model_dielectric = {"dielectric", dielectric_eval, dielectric_pdf, dielectric_sample, true,
-                                           dielectric_validate};
+                                           dielectric_validate, true};

@@ -41,4 +41,4 @@ static bool lambert_sample(const fn_material *m, const fn_shading *sh, fn_vec3 w
     return true;
 }
 
-const fn_bsdf_model fn_model_lambert = {"diffuse", lambert_eval, lambert_pdf, lambert_sample, false, NULL};
+const fn_bsdf_model fn_model_lambert = {"diffuse", lambert_eval, lambert_pdf, lambert_sample, false, NULL, false};

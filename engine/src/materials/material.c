@@ -89,6 +89,8 @@ bool fn_material_sample(const fn_material *m, const fn_shading *sh, fn_vec3 wo, 
 
 bool fn_material_is_specular(const fn_material *m) { return m->model->specular; }
 
+bool fn_material_transmits(const fn_material *m) { return m->model->transmits; }
+
 fn_rgb fn_material_emitted(const fn_material *m, fn_vec3 n, fn_vec3 w)
 {
     if (!m->two_sided_emission && fn_dot(n, w) <= 0.0f) {

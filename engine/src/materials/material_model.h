@@ -27,6 +27,7 @@ typedef struct fn_bsdf_model {
     /* Checks the model's parameters and fills defaults; NULL when it has none. On failure writes a
      * message into err. */
     bool (*validate)(fn_material *m, char *err, size_t errlen);
+    bool transmits; /* has a transmission lobe: light passes to the other side */
 } fn_bsdf_model;
 
 extern const fn_bsdf_model fn_model_lambert;

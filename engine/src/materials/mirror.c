@@ -51,4 +51,4 @@ static bool mirror_validate(fn_material *m, char *err, size_t errlen)
     return true;
 }
 
-const fn_bsdf_model fn_model_mirror = {"mirror", mirror_eval, mirror_pdf, mirror_sample, true, mirror_validate};
+const fn_bsdf_model fn_model_mirror = {"mirror", mirror_eval, mirror_pdf, mirror_sample, true, mirror_validate, false};

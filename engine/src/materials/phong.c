@@ -157,4 +157,4 @@ static bool phong_validate(fn_material *m, char *err, size_t errlen)
     return true;
 }
 
-const fn_bsdf_model fn_model_phong = {"phong", phong_eval, phong_pdf, phong_sample, false, phong_validate};
+const fn_bsdf_model fn_model_phong = {"phong", phong_eval, phong_pdf, phong_sample, false, phong_validate, false};

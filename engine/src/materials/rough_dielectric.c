@@ -185,4 +185,4 @@ static bool rough_dielectric_validate(fn_material *m, char *err, size_t errlen)
 
 const fn_bsdf_model fn_model_rough_dielectric = {"rough-dielectric",      rough_dielectric_eval,
                                                  rough_dielectric_pdf,    rough_dielectric_sample,
-                                                 false,                   rough_dielectric_validate};
+                                                 false,                   rough_dielectric_validate, true};

@@ -26,6 +26,10 @@ fn_status fn_render(fn_context *ctx, const fn_scene *scene, const fn_accel *acce
         return fn_fail(ctx, FN_ERROR_INPUT, "camera is %ux%u but the film is %ux%u", cam->width, cam->height,
                        width, height);
     }
+    if (fn_integrator_needs_prepare(integ, scene)) {
+        return fn_fail(ctx, FN_ERROR_INPUT, "integrator '%s' was not prepared for this scene (fn_integrator_prepare)",
+                       fn_integrator_name(integ));
+    }
     if (settings->spp == 0) {
         return fn_fail(ctx, FN_ERROR_INPUT, "spp must be positive");
     }

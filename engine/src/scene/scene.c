@@ -18,6 +18,7 @@ fn_status fn_scene_create(fn_context *ctx, fn_scene **out)
     s->settings.spp = 16;
     s->settings.max_depth = 64;
     s->settings.seed = 0;
+    s->environment = UINT32_MAX;
     strcpy(s->settings.integrator, "path");
     strcpy(s->settings.accelerator, "bvh");
     *out = s;
@@ -37,8 +38,11 @@ void fn_scene_release(fn_scene *s)
     free(s->triangle_material);
     free(s->spheres);
     free(s->sphere_material);
-    free(s->emitters);
-    free(s->emitter_cdf);
+    free(s->declared_lights);
+    free(s->lights);
+    free(s->light_of_prim);
+    free(s->light_cdf);
+    free(s->light_pmf);
     free(s->path);
     free(s);
 }
@@ -144,6 +148,55 @@ static double prim_area(const fn_scene *s, uint32_t prim)
     return 4.0 * 3.14159265358979323846 * r * r;
 }
 
+static bool rgb_valid(fn_rgb c)
+{
+    return isfinite(c.r) && isfinite(c.g) && isfinite(c.b) && c.r >= 0.0f && c.g >= 0.0f && c.b >= 0.0f;
+}
+
+fn_status fn_scene_add_light(fn_scene *s, const fn_light_desc *l)
+{
+    switch (l->kind) {
+    case FN_LIGHT_POINT:
+    case FN_LIGHT_SPOT:
+        if (!fn_vec3_is_finite(l->position)) {
+            return fn_fail(s->ctx, FN_ERROR_INPUT, "light position is not finite");
+        }
+        if (!rgb_valid(l->intensity)) {
+            return fn_fail(s->ctx, FN_ERROR_INPUT, "light intensity must be finite and non-negative");
+        }
+        if (l->kind == FN_LIGHT_SPOT) {
+            if (!fn_vec3_is_finite(l->direction) || !(fn_length(l->direction) > 0.0f)) {
+                return fn_fail(s->ctx, FN_ERROR_INPUT, "spot light direction must be a finite non-zero vector");
+            }
+            if (!(l->spot_size > 0.0f && l->spot_size <= 180.0f)) {
+                return fn_fail(s->ctx, FN_ERROR_INPUT, "spot_size must be in (0, 180] degrees");
+            }
+            if (!(l->spot_blend >= 0.0f && l->spot_blend <= 1.0f)) {
+                return fn_fail(s->ctx, FN_ERROR_INPUT, "spot_blend must be in [0, 1]");
+            }
+        }
+        break;
+    case FN_LIGHT_ENVIRONMENT:
+        if (!rgb_valid(l->radiance)) {
+            return fn_fail(s->ctx, FN_ERROR_INPUT, "environment radiance must be finite and non-negative");
+        }
+        for (uint32_t i = 0; i < s->ndeclared_lights; ++i) {
+            if (s->declared_lights[i].kind == FN_LIGHT_ENVIRONMENT) {
+                return fn_fail(s->ctx, FN_ERROR_INPUT, "a scene has at most one environment");
+            }
+        }
+        break;
+    default:
+        return fn_fail(s->ctx, FN_ERROR_INPUT, "area lights come from emissive materials, not from lights");
+    }
+    if (!grow((void **)&s->declared_lights, &s->cap_declared_lights, s->ndeclared_lights,
+              sizeof *s->declared_lights)) {
+        return fn_fail(s->ctx, FN_ERROR_MEMORY, "out of memory adding a light");
+    }
+    s->declared_lights[s->ndeclared_lights++] = *l;
+    return FN_OK;
+}
+
 fn_status fn_scene_commit(fn_scene *s)
 {
     if (s->committed) {
@@ -154,31 +207,17 @@ fn_status fn_scene_commit(fn_scene *s)
     }
     s->prims = (fn_prims){s->triangles, s->ntriangles, s->spheres, s->nspheres};
     uint32_t n = fn_prims_count(&s->prims);
-    uint32_t count = 0;
+    double total = 0.0;
     for (uint32_t i = 0; i < n; ++i) {
-        count += fn_material_is_emissive(fn_scene_prim_material(s, i));
+        if (fn_material_is_emissive(fn_scene_prim_material(s, i))) {
+            s->nemitters++;
+            total += prim_area(s, i);
+        }
     }
-    if (count > 0) {
-        s->emitters = malloc(count * sizeof *s->emitters);
-        s->emitter_cdf = malloc(count * sizeof *s->emitter_cdf);
-        if (!s->emitters || !s->emitter_cdf) {
-            return fn_fail(s->ctx, FN_ERROR_MEMORY, "out of memory listing %u emitters", count);
-        }
-        double total = 0.0;
-        for (uint32_t i = 0, k = 0; i < n; ++i) {
-            if (fn_material_is_emissive(fn_scene_prim_material(s, i))) {
-                total += prim_area(s, i);
-                s->emitters[k] = i;
-                s->emitter_cdf[k] = total;
-                k++;
-            }
-        }
-        for (uint32_t k = 0; k < count; ++k) {
-            s->emitter_cdf[k] /= total;
-        }
-        s->emitter_cdf[count - 1] = 1.0;
-        s->nemitters = count;
-        s->emitter_area = (float)total;
+    s->emitter_area = (float)total;
+    fn_status st = fn_scene_build_lights(s);
+    if (st != FN_OK) {
+        return st;
     }
     s->committed = true;
     return FN_OK;
@@ -186,39 +225,3 @@ fn_status fn_scene_commit(fn_scene *s)
 
 uint32_t fn_scene_emitter_count(const fn_scene *s) { return s->nemitters; }
 float fn_scene_emitter_area(const fn_scene *s) { return s->emitter_area; }
-
-bool fn_scene_sample_emitter(const fn_scene *s, float u0, float u1, float u2, fn_light_sample *ls)
-{
-    if (s->nemitters == 0) {
-        return false;
-    }
-    /* First cdf entry >= u0; by area, so every point of every emitter has density 1 / total area. */
-    uint32_t lo = 0, hi = s->nemitters - 1;
-    while (lo < hi) {
-        uint32_t mid = lo + (hi - lo) / 2;
-        if (s->emitter_cdf[mid] < (double)u0) {
-            lo = mid + 1;
-        } else {
-            hi = mid;
-        }
-    }
-    uint32_t prim = s->emitters[lo];
-    if (prim < s->ntriangles) {
-        const fn_triangle *t = &s->triangles[prim];
-        float b1, b2;
-        fn_sample_uniform_triangle(u1, u2, &b1, &b2);
-        float b0 = 1.0f - b1 - b2;
-        fn_vec3 a = fn_scale(t->v0, b0), b = fn_scale(t->v1, b1), c = fn_scale(t->v2, b2);
-        ls->p = fn_add(fn_add(a, b), c);
-        ls->p_error = fn_scale(fn_add(fn_add(fn_vabs(a), fn_vabs(b)), fn_vabs(c)), fn_gamma(6));
-        ls->n = fn_triangle_normal(t);
-    } else {
-        const fn_sphere *sp = &s->spheres[prim - s->ntriangles];
-        ls->n = fn_sample_uniform_sphere(u1, u2);
-        ls->p = fn_add(sp->centre, fn_scale(ls->n, sp->radius));
-        ls->p_error = fn_scale(fn_add(fn_vabs(ls->p), fn_vabs(sp->centre)), fn_gamma(5));
-    }
-    ls->prim = prim;
-    ls->pdf_area = 1.0f / s->emitter_area;
-    return true;
-}

@@ -428,6 +428,78 @@ static fn_status parse_shapes(loader *ld, json_t *root)
     return FN_OK;
 }
 
+static fn_status parse_light(loader *ld, size_t index, json_t *light)
+{
+    char field[64], sub[600];
+    snprintf(field, sizeof field, "lights[%zu]", index);
+    if (!json_is_object(light)) {
+        return bad(ld, field, "expected an object", NULL);
+    }
+    const char *type = NULL;
+    snprintf(sub, sizeof sub, "%s.type", field);
+    fn_status st = get_string(ld, light, "type", sub, true, &type);
+    if (st != FN_OK) {
+        return st;
+    }
+    fn_light_desc d = {0};
+    if (strcmp(type, "point") == 0 || strcmp(type, "spot") == 0) {
+        static const char *const point_keys[] = {"type", "position", "intensity", "name", NULL};
+        static const char *const spot_keys[] = {"type",      "position",   "intensity", "direction",
+                                                "spot_size", "spot_blend", "name",      NULL};
+        d.kind = type[0] == 'p' ? FN_LIGHT_POINT : FN_LIGHT_SPOT;
+        st = check_keys(ld, light, field, d.kind == FN_LIGHT_POINT ? point_keys : spot_keys);
+        snprintf(sub, sizeof sub, "%s.position", field);
+        if (st == FN_OK) st = get_vec3(ld, light, "position", sub, &d.position);
+        snprintf(sub, sizeof sub, "%s.intensity", field);
+        if (st == FN_OK) st = get_rgb(ld, light, "intensity", sub, true, &d.intensity);
+        if (st == FN_OK && d.kind == FN_LIGHT_SPOT) {
+            double size = 45.0, blend = 0.15; /* Blender's defaults */
+            snprintf(sub, sizeof sub, "%s.direction", field);
+            st = get_vec3(ld, light, "direction", sub, &d.direction);
+            snprintf(sub, sizeof sub, "%s.spot_size", field);
+            if (st == FN_OK) st = get_number(ld, light, "spot_size", sub, false, &size);
+            snprintf(sub, sizeof sub, "%s.spot_blend", field);
+            if (st == FN_OK) st = get_number(ld, light, "spot_blend", sub, false, &blend);
+            d.spot_size = (float)size;
+            d.spot_blend = (float)blend;
+        }
+    } else if (strcmp(type, "environment") == 0) {
+        static const char *const keys[] = {"type", "radiance", "name", NULL};
+        d.kind = FN_LIGHT_ENVIRONMENT;
+        st = check_keys(ld, light, field, keys);
+        snprintf(sub, sizeof sub, "%s.radiance", field);
+        if (st == FN_OK) st = get_rgb(ld, light, "radiance", sub, true, &d.radiance);
+    } else {
+        return bad(ld, sub, "unknown light type (known: point, spot, environment; area lights are emissive "
+                            "materials): ",
+                   type);
+    }
+    if (st == FN_OK && fn_scene_add_light(ld->scene, &d) != FN_OK) {
+        char msg[1024];
+        snprintf(msg, sizeof msg, "%s", fn_context_error(ld->ctx));
+        return fn_fail(ld->ctx, FN_ERROR_INPUT, "%s: %s: %s", ld->file, field, msg);
+    }
+    return st;
+}
+
+static fn_status parse_lights(loader *ld, json_t *root)
+{
+    json_t *lights = json_object_get(root, "lights");
+    if (!lights) {
+        return FN_OK;
+    }
+    if (!json_is_array(lights)) {
+        return bad(ld, "lights", "expected an array", NULL);
+    }
+    for (size_t i = 0; i < json_array_size(lights); ++i) {
+        fn_status st = parse_light(ld, i, json_array_get(lights, i));
+        if (st != FN_OK) {
+            return st;
+        }
+    }
+    return FN_OK;
+}
+
 static fn_status copy_name(loader *ld, json_t *obj, const char *key, const char *field, char *dst, size_t cap)
 {
     const char *s = NULL;
@@ -466,7 +538,7 @@ static fn_status parse_render(loader *ld, json_t *root)
 
 static fn_status parse_root(loader *ld, json_t *root)
 {
-    static const char *const keys[] = {"format", "description", "camera", "materials", "shapes", "render", NULL};
+    static const char *const keys[] = {"format", "description", "camera", "materials", "shapes", "lights", "render", NULL};
     if (!json_is_object(root)) {
         return bad(ld, "(top level)", "expected an object", NULL);
     }
@@ -480,6 +552,7 @@ static fn_status parse_root(loader *ld, json_t *root)
     if (st == FN_OK) st = parse_camera(ld, root);
     if (st == FN_OK) st = parse_materials(ld, root);
     if (st == FN_OK) st = parse_shapes(ld, root);
+    if (st == FN_OK) st = parse_lights(ld, root);
     if (st == FN_OK) st = parse_render(ld, root);
     return st;
 }

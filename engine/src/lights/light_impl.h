@@ -1,0 +1,42 @@
+/* Lights inside the scene: one table of functions per kind of light (one kind per file here). */
+#ifndef FN_LIGHT_IMPL_H
+#define FN_LIGHT_IMPL_H
+
+#include "fn_light.h"
+#include "fn_scene.h"
+
+typedef struct fn_light fn_light;
+
+typedef struct fn_light_ops {
+    const char *name;
+    /* Emitted power in W per channel, for choosing lights in proportion to it. */
+    fn_rgb (*power)(const fn_light *light, const fn_scene *scene);
+    /* A sample for a receiver at ref; pdf excludes the choice of the light. False if none. */
+    bool (*sample)(const fn_light *light, const fn_scene *scene, fn_vec3 ref, float u1, float u2,
+                   fn_light_sample *ls);
+    /* Solid-angle pdf of sample producing the direction wi that reaches the light at point p with
+     * unit normal n; excludes the choice of the light. NULL for delta lights. */
+    float (*pdf)(const fn_light *light, const fn_scene *scene, fn_vec3 ref, fn_vec3 p, fn_vec3 n, fn_vec3 wi);
+} fn_light_ops;
+
+struct fn_light {
+    const fn_light_ops *ops;
+    fn_light_desc desc;
+    uint32_t prim;    /* area lights: the emissive primitive */
+    float scene_radius; /* environment: radius of the scene's bounding sphere, for its power */
+};
+
+extern const fn_light_ops fn_light_point_ops;
+extern const fn_light_ops fn_light_spot_ops;
+extern const fn_light_ops fn_light_environment_ops;
+extern const fn_light_ops fn_light_area_triangle_ops;
+extern const fn_light_ops fn_light_area_sphere_ops;
+
+fn_rgb fn_light_point_intensity(const fn_light_desc *light, fn_vec3 w);
+fn_rgb fn_light_spot_intensity(const fn_light_desc *light, fn_vec3 w);
+
+/* Shared by point and spot lights: the sample towards a point light of the given intensity. */
+bool fn_light_sample_delta(const fn_light_desc *desc, fn_rgb (*intensity)(const fn_light_desc *, fn_vec3),
+                           fn_vec3 ref, fn_light_sample *ls);
+
+#endif
