@@ -26,7 +26,8 @@ void cmd_render_usage(FILE *out)
             "      --size WxH         image size in pixels\n"
             "      --accel NAME       accelerator: brute, bvh (the fastest of ours), bvh-median, bvh-sah,\n"
             "                         bvh-wide, kdtree, grid, embree\n"
-            "      --integrator NAME  integrator: path\n"
+            "      --integrator NAME  integrator (furnace render --help lists them below)\n"
+            "      --set NAME=VALUE   an integrator setting, e.g. --set resolution=1024 (repeatable)\n"
             "      --seed N           random seed\n"
             "      --threads N        threads (default: all)\n"
             "      --max-depth N      bounces after the camera ray\n"
@@ -34,8 +35,13 @@ void cmd_render_usage(FILE *out)
             "      --inject-fault F   testing only: render with a deliberate error (no-light-cosine,\n"
             "                         no-surface-cosine, no-rr-division) to show that tests catch it\n"
             "\n"
-            "Flags override the scene file's settings.\n");
+            "Flags override the scene file's settings.\n\nintegrators:\n");
+    for (const char *const *n = fn_integrator_names(); *n; ++n) {
+        fprintf(out, "  %-18s %s\n", *n, fn_integrator_summary(*n));
+    }
 }
+
+#define MAX_SETTINGS 16
 
 typedef struct render_options {
     const char *scene;
@@ -47,6 +53,9 @@ typedef struct render_options {
     int64_t width, height;
     fn_fault fault;
     bool quiet;
+    const char *set_names[MAX_SETTINGS];
+    double set_values[MAX_SETTINGS];
+    int nset;
 } render_options;
 
 /* Parses a decimal integer; false when the text is not one. */
@@ -78,7 +87,7 @@ static bool parse_size(const char *text, int64_t *w, int64_t *h)
 static int parse_options(int argc, char **argv, render_options *o)
 {
     enum { OPT_PNG = 256, OPT_SPP, OPT_SIZE, OPT_ACCEL, OPT_INTEGRATOR, OPT_SEED, OPT_THREADS, OPT_DEPTH,
-           OPT_QUIET, OPT_FAULT, OPT_HELP };
+           OPT_QUIET, OPT_FAULT, OPT_SET, OPT_HELP };
     static const struct option longopts[] = {
         {"output", required_argument, NULL, 'o'},     {"png", required_argument, NULL, OPT_PNG},
         {"spp", required_argument, NULL, OPT_SPP},     {"size", required_argument, NULL, OPT_SIZE},
@@ -86,6 +95,7 @@ static int parse_options(int argc, char **argv, render_options *o)
         {"seed", required_argument, NULL, OPT_SEED},   {"threads", required_argument, NULL, OPT_THREADS},
         {"max-depth", required_argument, NULL, OPT_DEPTH}, {"quiet", no_argument, NULL, OPT_QUIET},
         {"inject-fault", required_argument, NULL, OPT_FAULT}, {"help", no_argument, NULL, OPT_HELP},
+        {"set", required_argument, NULL, OPT_SET},
         {NULL, 0, NULL, 0}};
     *o = (render_options){.spp = -1, .seed = -1, .threads = -1, .max_depth = -1, .width = -1, .height = -1};
     optind = 1;
@@ -108,6 +118,18 @@ static int parse_options(int argc, char **argv, render_options *o)
             o->fault = fn_fault_from_name(optarg);
             ok = o->fault != FN_FAULT_COUNT;
             break;
+        case OPT_SET: {
+            char *eq = strchr(optarg, '='), *end = NULL;
+            ok = eq && eq != optarg && o->nset < MAX_SETTINGS;
+            if (ok) {
+                *eq = '\0';
+                errno = 0;
+                o->set_values[o->nset] = strtod(eq + 1, &end);
+                ok = errno == 0 && end != eq + 1 && *end == '\0';
+                o->set_names[o->nset++] = optarg;
+            }
+            break;
+        }
         case OPT_HELP: cmd_render_usage(stdout); return EXIT_OK;
         default:
             fprintf(stderr, "furnace render: unknown option or missing value: %s\n", argv[optind - 1]);
@@ -199,11 +221,15 @@ int cmd_render(int argc, char **argv)
     if (st == FN_OK) {
         fn_integrator_set_max_depth(integ, settings.max_depth);
         fn_integrator_set_fault(integ, o.fault);
-        st = fn_accel_build(accel, fn_scene_prims(scene));
+        for (int i = 0; i < o.nset && st == FN_OK; ++i) {
+            st = fn_integrator_set_param(ctx, integ, o.set_names[i], o.set_values[i]);
+        }
+        if (st == FN_OK) st = fn_accel_build(accel, fn_scene_prims(scene));
         fn_accel_stats as;
         fn_accel_get_stats(accel, &as);
         build_seconds = as.build_seconds;
     }
+    if (st == FN_OK) st = fn_integrator_prepare(ctx, integ, scene, accel);
     fn_render_stats rs = {0};
     if (st == FN_OK) {
         bool progress = !o.quiet && isatty(STDERR_FILENO);
