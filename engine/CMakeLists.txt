@@ -16,6 +16,9 @@ add_library(furnace_engine STATIC
   src/materials/ggx.c
   src/materials/conductor.c
   src/materials/rough_dielectric.c
+  src/textures/texture.c
+  src/textures/checker.c
+  src/textures/image.c
   src/scene/scene.c
   src/scene/scene_json.c
   src/scene/mesh_import.c

@@ -7,6 +7,7 @@
 
 #include <stdbool.h>
 #include "fn_context.h"
+#include "fn_texture.h"
 #include "fn_vec.h"
 
 typedef struct fn_material fn_material;
@@ -21,6 +22,9 @@ typedef struct fn_material_desc {
     float roughness;       /* microfacet models: GGX alpha = roughness^2, as in Cycles */
     float ior;             /* dielectrics: index of refraction inside the surface (outside is 1) */
     float exponent;        /* Blinn-Phong exponent */
+    /* When set, the albedo varies over the surface (diffuse, phong); the texture must outlive
+     * the material (scenes own theirs: fn_scene_add_texture). */
+    const fn_texture *albedo_texture;
 } fn_material_desc;
 
 /* Where a BSDF is evaluated: the point and the unit geometric normal as the primitive defines it
@@ -28,6 +32,7 @@ typedef struct fn_material_desc {
 typedef struct fn_shading {
     fn_vec3 p;
     fn_vec3 n;
+    float u, v; /* texture coordinates (fn_scene_shading) */
 } fn_shading;
 
 typedef struct fn_bsdf_sample {
@@ -54,6 +59,8 @@ bool fn_material_transmits(const fn_material *m);
 /* Radiance leaving the surface towards w (unit, pointing away from it); n is the geometric normal. */
 fn_rgb fn_material_emitted(const fn_material *m, fn_vec3 n, fn_vec3 w);
 bool fn_material_is_emissive(const fn_material *m);
+/* The diffuse albedo at a shading point: the texture's value there, or the constant albedo. */
+fn_rgb fn_material_albedo(const fn_material *m, const fn_shading *sh);
 /* Emitted power per unit area over both sides (pi L for one side), for light selection. */
 fn_rgb fn_material_exitance(const fn_material *m);
 

@@ -31,6 +31,11 @@ void fn_scene_release(fn_scene *scene); /* accepts NULL */
 /* Takes ownership of the material, also on failure. */
 fn_status fn_scene_add_material(fn_scene *scene, fn_material *m, uint32_t *id);
 fn_status fn_scene_add_triangle(fn_scene *scene, const fn_triangle *tri, uint32_t material);
+/* Texture coordinates (u0, v0, u1, v1, u2, v2) of triangle i; without them a triangle's (u, v)
+ * are the barycentrics of v1 and v2. */
+fn_status fn_scene_set_triangle_uv(fn_scene *scene, uint32_t triangle, const float uv[6]);
+/* Takes ownership of the texture, also on failure; it lives as long as the scene. */
+fn_status fn_scene_add_texture(fn_scene *scene, fn_texture *tex);
 fn_status fn_scene_add_sphere(fn_scene *scene, const fn_sphere *s, uint32_t material);
 void fn_scene_set_camera(fn_scene *scene, const fn_camera *cam);
 fn_scene_settings *fn_scene_settings_of(fn_scene *scene);
@@ -43,6 +48,9 @@ const fn_prims *fn_scene_prims(const fn_scene *scene);
 const fn_camera *fn_scene_camera(const fn_scene *scene);
 const fn_scene_settings *fn_scene_settings_get(const fn_scene *scene);
 const fn_material *fn_scene_prim_material(const fn_scene *scene, uint32_t prim);
+/* The shading point of a hit: position, geometric normal and texture coordinates. On spheres
+ * u = atan2(n.z, n.x) / 2 pi in [0, 1) and v = 1/2 + asin(n.y) / pi (latitude, +y up). */
+fn_shading fn_scene_shading(const fn_scene *scene, const fn_hit *hit, const fn_surface_point *sp);
 /* SHA-256 of the scene file (hex), or "" for a scene built by calls. */
 const char *fn_scene_hash(const fn_scene *scene);
 const char *fn_scene_path(const fn_scene *scene);

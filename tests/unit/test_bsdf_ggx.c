@@ -539,7 +539,7 @@ static void test_parameters(void **state)
     d.roughness = 0.5f;
     assert_int_equal(fn_material_create(ctx, &d, &m), FN_OK);
     /* the tint scales every channel of f and of the weight */
-    fn_shading sh = {{0, 0, 0}, {0, 0, 1}};
+    fn_shading sh = {.p = {0, 0, 0}, .n = {0, 0, 1}};
     fn_vec3 wo = fn_normalize(fn_v3(0.3f, 0.1f, 0.9f)), wi = fn_normalize(fn_v3(-0.2f, -0.1f, 0.8f));
     fn_rgb f = fn_material_eval(m, &sh, wo, wi);
     assert_float_equal(f.g, 0.5f * f.r, 1e-6f * f.r);

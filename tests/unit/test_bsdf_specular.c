@@ -31,7 +31,7 @@
 /* A normal off every axis, so that the frame construction is exercised too. */
 static fn_shading tilted_shading(void)
 {
-    fn_shading sh = {fn_v3(0.0f, 0.0f, 0.0f), fn_normalize(fn_v3(0.3f, -0.5f, 0.8f))};
+    fn_shading sh = {.p = fn_v3(0.0f, 0.0f, 0.0f), .n = fn_normalize(fn_v3(0.3f, -0.5f, 0.8f))};
     return sh;
 }
 
@@ -382,7 +382,7 @@ static void test_mirror_direction_and_weight(void **state)
         assert_true(fn_model_mirror.pdf(&m, &sh, wo, sh.n) == 0.0f);
     }
     /* wo in the tangent plane (exactly: an axis-aligned normal) reflects nothing. */
-    fn_shading flat = {fn_v3(0.0f, 0.0f, 0.0f), fn_v3(0.0f, 0.0f, 1.0f)};
+    fn_shading flat = {.p = fn_v3(0.0f, 0.0f, 0.0f), .n = fn_v3(0.0f, 0.0f, 1.0f)};
     fn_bsdf_sample s;
     assert_false(fn_model_mirror.sample(&m, &flat, fn_v3(0.6f, 0.8f, 0.0f), 0.5f, 0.5f, 0.5f, &s));
 }

@@ -124,7 +124,7 @@ static void test_lambert(void **state)
     fn_vec3 n = fn_normalize(fn_v3(0.2f, 0.3f, 0.9f));
     fn_vec3 wos[2] = {fn_normalize(fn_v3(0.5f, 0.1f, 0.8f)), fn_normalize(fn_v3(-0.1f, 0.2f, -0.9f))};
     for (int i = 0; i < 2; ++i) {
-        bsdf_case c = {m, {fn_v3(0, 0, 0), n}, wos[i], false};
+        bsdf_case c = {m, {.p = fn_v3(0, 0, 0), .n = n}, wos[i], false};
         chi2_result r = chi2_directions(bsdf_sample, bsdf_pdf, &c, n, NSAMPLES, 20, 40, 20 + i);
         assert_true(chi2_passes(&r, alpha(), "lambert"));
         /* energy: E[weight] = albedo exactly for Lambert (every weight is the albedo) */

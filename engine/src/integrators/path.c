@@ -53,8 +53,8 @@ static bool unoccluded(const fn_accel *accel, const fn_surface_point *sp, const 
 
 /* Next-event estimation at one vertex, MIS-weighted against BSDF sampling when asked. */
 static fn_rgb direct_light(const fn_integrator *integ, const path_variant *v, const fn_scene *scene,
-                           const fn_accel *accel, const fn_surface_point *sp, const fn_material *mat, fn_vec3 wo,
-                           fn_rng *rng, fn_path_counters *counters)
+                           const fn_accel *accel, const fn_surface_point *sp, const fn_shading *sh,
+                           const fn_material *mat, fn_vec3 wo, fn_rng *rng, fn_path_counters *counters)
 {
     const fn_rgb black = fn_rgb3(0.0f, 0.0f, 0.0f);
     float u0 = fn_rng_float(rng), u1 = fn_rng_float(rng), u2 = fn_rng_float(rng);
@@ -62,8 +62,7 @@ static fn_rgb direct_light(const fn_integrator *integ, const path_variant *v, co
     if (!fn_scene_sample_light(scene, sp->p, u0, u1, u2, &ls)) {
         return black;
     }
-    fn_shading sh = {sp->p, sp->n};
-    fn_rgb f = fn_material_eval(mat, &sh, wo, ls.wi);
+    fn_rgb f = fn_material_eval(mat, sh, wo, ls.wi);
     if (fn_rgb_is_black(f)) {
         return black;
     }
@@ -78,7 +77,7 @@ static fn_rgb direct_light(const fn_integrator *integ, const path_variant *v, co
     }
     float weight = 1.0f;
     if (v->mis && !ls.delta) {
-        weight = power_heuristic(ls.pdf, fn_material_pdf(mat, &sh, wo, ls.wi));
+        weight = power_heuristic(ls.pdf, fn_material_pdf(mat, sh, wo, ls.wi));
     }
     return fn_rgb_scale(fn_rgb_mul(f, ls.li), weight * cos_surface * cos_light_fix / ls.pdf);
 }
@@ -140,14 +139,14 @@ static fn_rgb trace(const fn_integrator *integ, const path_variant *v, const fn_
             break;
         }
         const fn_material *mat = fn_scene_prim_material(scene, hit.prim);
+        fn_shading sh = fn_scene_shading(scene, &hit, &sp);
         if (v->nee && !fn_material_is_specular(mat)) {
-            fn_rgb direct = direct_light(integ, v, scene, accel, &sp, mat, wo, rng, counters);
+            fn_rgb direct = direct_light(integ, v, scene, accel, &sp, &sh, mat, wo, rng, counters);
             radiance = fn_rgb_add(radiance, fn_rgb_mul(throughput, direct));
         }
 
         float uc = fn_rng_float(rng), u1 = fn_rng_float(rng), u2 = fn_rng_float(rng);
         fn_bsdf_sample bs;
-        fn_shading sh = {sp.p, sp.n};
         bool ok = v->uniform && !fn_material_is_specular(mat) ? sample_uniform(mat, &sh, wo, u1, u2, &bs)
                                                               : fn_material_sample(mat, &sh, wo, uc, u1, u2, &bs);
         if (!ok || fn_rgb_is_black(bs.weight)) {

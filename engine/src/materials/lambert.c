@@ -9,7 +9,7 @@ static fn_rgb lambert_eval(const fn_material *m, const fn_shading *sh, fn_vec3 w
     if (fn_dot(n, wo) * fn_dot(n, wi) <= 0.0f) {
         return fn_rgb3(0.0f, 0.0f, 0.0f);
     }
-    return fn_rgb_scale(m->albedo, FN_INV_PI);
+    return fn_rgb_scale(fn_model_albedo(m, sh), FN_INV_PI);
 }
 
 static float lambert_pdf(const fn_material *m, const fn_shading *sh, fn_vec3 wo, fn_vec3 wi)
@@ -36,7 +36,7 @@ static bool lambert_sample(const fn_material *m, const fn_shading *sh, fn_vec3 w
     s->wi = fn_local_to_world(local, side);
     s->pdf = fn_pdf_cosine_hemisphere(local.z);
     /* f cos / pdf = (albedo / pi) cos / (cos / pi) */
-    s->weight = m->albedo;
+    s->weight = fn_model_albedo(m, sh);
     s->delta = false;
     return true;
 }

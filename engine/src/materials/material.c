@@ -38,7 +38,8 @@ fn_status fn_material_create(fn_context *ctx, const fn_material_desc *desc, fn_m
         return fn_fail(ctx, FN_ERROR_UNKNOWN_NAME, "unknown material type '%s' (known: %s)",
                        desc->model ? desc->model : "(null)", known);
     }
-    if (model == &fn_model_lambert && !rgb_in_unit_range(desc->albedo)) {
+    fn_rgb albedo = desc->albedo_texture ? fn_texture_max(desc->albedo_texture) : desc->albedo;
+    if (model == &fn_model_lambert && !rgb_in_unit_range(albedo)) {
         return fn_fail(ctx, FN_ERROR_INPUT, "albedo (%g, %g, %g) must lie in [0, 1]", (double)desc->albedo.r,
                        (double)desc->albedo.g, (double)desc->albedo.b);
     }
@@ -51,7 +52,9 @@ fn_status fn_material_create(fn_context *ctx, const fn_material_desc *desc, fn_m
         return fn_fail(ctx, FN_ERROR_MEMORY, "out of memory creating a material");
     }
     m->model = model;
-    m->albedo = (model == &fn_model_lambert || model == &fn_model_phong) ? desc->albedo : fn_rgb3(0.0f, 0.0f, 0.0f);
+    bool has_albedo = model == &fn_model_lambert || model == &fn_model_phong;
+    m->albedo = has_albedo ? albedo : fn_rgb3(0.0f, 0.0f, 0.0f);
+    m->albedo_texture = has_albedo ? desc->albedo_texture : NULL;
     m->emission = desc->emission;
     m->two_sided_emission = desc->two_sided_emission;
     m->specular = desc->specular;
@@ -100,6 +103,8 @@ fn_rgb fn_material_emitted(const fn_material *m, fn_vec3 n, fn_vec3 w)
 }
 
 bool fn_material_is_emissive(const fn_material *m) { return !fn_rgb_is_black(m->emission); }
+
+fn_rgb fn_material_albedo(const fn_material *m, const fn_shading *sh) { return fn_model_albedo(m, sh); }
 
 fn_rgb fn_material_exitance(const fn_material *m)
 {

@@ -15,7 +15,18 @@ struct fn_material {
     float roughness;
     float ior;
     float exponent;
+    const fn_texture *albedo_texture;
 };
+
+/* The albedo at the shading point (textured or constant); m->albedo bounds it per channel. */
+static inline fn_rgb fn_model_albedo(const fn_material *m, const fn_shading *sh)
+{
+    if (!m->albedo_texture) {
+        return m->albedo;
+    }
+    fn_texture_point at = {sh->p, sh->u, sh->v};
+    return fn_texture_eval(m->albedo_texture, &at);
+}
 
 typedef struct fn_bsdf_model {
     const char *name;

@@ -58,7 +58,7 @@ static fn_rgb phong_eval(const fn_material *m, const fn_shading *sh, fn_vec3 wo,
     fn_vec3 h = fn_normalize(fn_add(wo, wi));
     float cos_h = fmaxf(0.0f, fn_dot(h, side));
     float lobe = phong_norm(m->exponent) * powf(cos_h, m->exponent);
-    return fn_rgb_add(fn_rgb_scale(m->albedo, FN_INV_PI), fn_rgb_scale(m->specular, lobe));
+    return fn_rgb_add(fn_rgb_scale(fn_model_albedo(m, sh), FN_INV_PI), fn_rgb_scale(m->specular, lobe));
 }
 
 static float phong_pdf(const fn_material *m, const fn_shading *sh, fn_vec3 wo, fn_vec3 wi)

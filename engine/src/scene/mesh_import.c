@@ -58,6 +58,15 @@ fn_status fn_mesh_import(fn_scene *scene, const char *path, const char *label, u
                 continue;
             }
             status = fn_scene_add_triangle(scene, &tri, material);
+            if (status == FN_OK && mesh->mTextureCoords[0]) {
+                const struct aiVector3D *tc = mesh->mTextureCoords[0];
+                float uv[6];
+                for (int k = 0; k < 3; ++k) {
+                    uv[2 * k] = tc[face->mIndices[k]].x;
+                    uv[2 * k + 1] = tc[face->mIndices[k]].y;
+                }
+                status = fn_scene_set_triangle_uv(scene, scene->ntriangles - 1, uv);
+            }
             kept++;
         }
     }

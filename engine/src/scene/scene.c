@@ -34,6 +34,11 @@ void fn_scene_release(fn_scene *s)
         fn_material_release(s->materials[i]);
     }
     free(s->materials);
+    for (uint32_t i = 0; i < s->ntextures; ++i) {
+        fn_texture_release(s->textures[i]);
+    }
+    free(s->textures);
+    free(s->triangle_uv);
     free(s->triangles);
     free(s->triangle_material);
     free(s->spheres);
@@ -91,6 +96,58 @@ fn_status fn_scene_add_triangle(fn_scene *s, const fn_triangle *tri, uint32_t ma
     s->triangle_material[s->ntriangles] = material;
     s->ntriangles++;
     return FN_OK;
+}
+
+fn_status fn_scene_add_texture(fn_scene *s, fn_texture *tex)
+{
+    if (!grow((void **)&s->textures, &s->cap_textures, s->ntextures, sizeof *s->textures)) {
+        fn_texture_release(tex);
+        return fn_fail(s->ctx, FN_ERROR_MEMORY, "out of memory adding a texture");
+    }
+    s->textures[s->ntextures++] = tex;
+    return FN_OK;
+}
+
+fn_status fn_scene_set_triangle_uv(fn_scene *s, uint32_t triangle, const float uv[6])
+{
+    if (triangle >= s->ntriangles) {
+        return fn_fail(s->ctx, FN_ERROR_INPUT, "texture coordinates for triangle %u of %u", triangle, s->ntriangles);
+    }
+    if (s->cap_triangle_uv < s->cap_triangles) {
+        float(*p)[6] = realloc(s->triangle_uv, (size_t)s->cap_triangles * sizeof *p);
+        if (!p) {
+            return fn_fail(s->ctx, FN_ERROR_MEMORY, "out of memory for texture coordinates");
+        }
+        /* triangles before this one keep their barycentric default, written out */
+        for (uint32_t i = s->cap_triangle_uv; i < s->cap_triangles; ++i) {
+            static const float barycentric[6] = {0, 0, 1, 0, 0, 1};
+            memcpy(p[i], barycentric, sizeof barycentric);
+        }
+        s->triangle_uv = p;
+        s->cap_triangle_uv = s->cap_triangles;
+    }
+    memcpy(s->triangle_uv[triangle], uv, sizeof s->triangle_uv[triangle]);
+    return FN_OK;
+}
+
+fn_shading fn_scene_shading(const fn_scene *s, const fn_hit *hit, const fn_surface_point *sp)
+{
+    fn_shading sh = {sp->p, sp->n, hit->u, hit->v};
+    if (hit->prim < s->ntriangles) {
+        if (s->triangle_uv && hit->prim < s->cap_triangle_uv) {
+            const float *uv = s->triangle_uv[hit->prim];
+            float b0 = 1.0f - hit->u - hit->v;
+            sh.u = b0 * uv[0] + hit->u * uv[2] + hit->v * uv[4];
+            sh.v = b0 * uv[1] + hit->u * uv[3] + hit->v * uv[5];
+        }
+    } else {
+        /* longitude and latitude of the normal, with +y up as the cameras' default */
+        fn_vec3 n = sp->n;
+        float phi = atan2f(n.z, n.x);
+        sh.u = (phi < 0.0f ? phi + 2.0f * FN_PI : phi) / (2.0f * FN_PI);
+        sh.v = 0.5f + asinf(fmaxf(-1.0f, fminf(1.0f, n.y))) / FN_PI;
+    }
+    return sh;
 }
 
 fn_status fn_scene_add_sphere(fn_scene *s, const fn_sphere *sp, uint32_t material)

@@ -15,10 +15,14 @@ struct fn_scene {
 
     fn_material **materials;
     uint32_t nmaterials, cap_materials;
+    fn_texture **textures;
+    uint32_t ntextures, cap_textures;
 
     fn_triangle *triangles;
     uint32_t *triangle_material;
     uint32_t ntriangles, cap_triangles;
+    float (*triangle_uv)[6]; /* per triangle (u, v) at v0, v1, v2; NULL until a triangle has any */
+    uint32_t cap_triangle_uv;
 
     fn_sphere *spheres;
     uint32_t *sphere_material;

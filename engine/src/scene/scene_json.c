@@ -197,6 +197,67 @@ static fn_status parse_camera(loader *ld, json_t *root)
     return FN_OK;
 }
 
+/* A texture given in place of a colour: {"type": "checker", "scale": s, "colors": [a, b]} or
+ * {"type": "image", "file": "path relative to the scene"}. The scene owns it. */
+static fn_status parse_texture(loader *ld, json_t *t, const char *field, const fn_texture **out)
+{
+    char sub[700];
+    const char *type = NULL;
+    snprintf(sub, sizeof sub, "%s.type", field);
+    fn_status st = get_string(ld, t, "type", sub, true, &type);
+    if (st != FN_OK) {
+        return st;
+    }
+    fn_texture_desc desc = {0};
+    char path[8192];
+    if (strcmp(type, "checker") == 0) {
+        static const char *const keys[] = {"type", "scale", "colors", NULL};
+        st = check_keys(ld, t, field, keys);
+        double scale = 1.0;
+        snprintf(sub, sizeof sub, "%s.scale", field);
+        if (st == FN_OK) st = get_number(ld, t, "scale", sub, false, &scale);
+        if (st == FN_OK && !(scale > 0.0)) st = bad(ld, sub, "must be positive", NULL);
+        json_t *colors = json_object_get(t, "colors");
+        snprintf(sub, sizeof sub, "%s.colors", field);
+        if (st == FN_OK && (!json_is_array(colors) || json_array_size(colors) != 2)) {
+            st = bad(ld, sub, colors ? "expected an array of 2 colours" : "missing", NULL);
+        }
+        for (size_t i = 0; st == FN_OK && i < 2; ++i) {
+            float c[3];
+            char el[720];
+            snprintf(el, sizeof el, "%s[%zu]", sub, i);
+            st = parse_triple(ld, json_array_get(colors, i), el, c);
+            desc.colors[i] = fn_rgb3(c[0], c[1], c[2]);
+        }
+        desc.kind = FN_TEXTURE_CHECKER;
+        desc.scale = (float)scale;
+    } else if (strcmp(type, "image") == 0) {
+        static const char *const keys[] = {"type", "file", NULL};
+        st = check_keys(ld, t, field, keys);
+        const char *file = NULL;
+        snprintf(sub, sizeof sub, "%s.file", field);
+        if (st == FN_OK) st = get_string(ld, t, "file", sub, true, &file);
+        if (st == FN_OK) {
+            snprintf(path, sizeof path, "%s%s%s", file[0] == '/' ? "" : ld->dir, file[0] == '/' ? "" : "/", file);
+        }
+        desc.kind = FN_TEXTURE_IMAGE;
+        desc.file = path;
+    } else {
+        return bad(ld, sub, "unknown texture type (known: checker, image): ", type);
+    }
+    if (st != FN_OK) {
+        return st;
+    }
+    fn_texture *tex;
+    if (fn_texture_create(ld->ctx, &desc, &tex) != FN_OK) {
+        char msg[1024];
+        snprintf(msg, sizeof msg, "%s", fn_context_error(ld->ctx));
+        return fn_fail(ld->ctx, FN_ERROR_INPUT, "%s: %s: %s", ld->file, field, msg);
+    }
+    *out = tex;
+    return fn_scene_add_texture(ld->scene, tex);
+}
+
 /* The keys each material type takes; docs/scene-format.md describes them. */
 typedef struct material_keys {
     const char *type;
@@ -257,7 +318,9 @@ static fn_status parse_material(loader *ld, const char *name, json_t *m)
         }
         snprintf(sub, sizeof sub, "%s.%s", field, key);
         double number = 0.0;
-        if (strcmp(key, "albedo") == 0) {
+        if (strcmp(key, "albedo") == 0 && json_is_object(value)) {
+            st = parse_texture(ld, value, sub, &desc.albedo_texture);
+        } else if (strcmp(key, "albedo") == 0) {
             st = get_rgb(ld, m, key, sub, true, &desc.albedo);
         } else if (strcmp(key, "emission") == 0 || strcmp(key, "radiance") == 0) {
             st = get_rgb(ld, m, key, sub, true, &desc.emission);
@@ -340,8 +403,13 @@ static fn_status parse_polygon(loader *ld, json_t *shape, const char *field, siz
     }
     fn_status st = add_triangle_checked(ld, field, p[0], p[1], p[2], mat);
     if (st == FN_OK && nverts == 4) {
-        /* The quad v0 v1 v2 v3 splits along v0-v2; both halves keep its winding. */
-        st = add_triangle_checked(ld, field, p[0], p[2], p[3], mat);
+        /* The quad v0 v1 v2 v3 splits along v0-v2; both halves keep its winding, and its
+         * texture coordinates run (0, 0), (1, 0), (1, 1), (0, 1) around it. */
+        static const float first[6] = {0, 0, 1, 0, 1, 1}, second[6] = {0, 0, 1, 1, 0, 1};
+        uint32_t n = ld->scene->ntriangles;
+        st = fn_scene_set_triangle_uv(ld->scene, n - 1, first);
+        if (st == FN_OK) st = add_triangle_checked(ld, field, p[0], p[2], p[3], mat);
+        if (st == FN_OK) st = fn_scene_set_triangle_uv(ld->scene, n, second);
     }
     return st;
 }

@@ -1,0 +1,267 @@
+/* Scenes with analytic answers, rendered through every integrator that should get them right
+ * (with the bvh), and through every accelerator (with the default path tracer; test_render shows
+ * that our own accelerators give identical bits, so the cross product adds nothing):
+ *
+ *   point-in-sphere  camera and a point light of intensity pi at the centre of a closed sphere of
+ *                    radius 1, albedo 0.5: direct radiance rho I / (pi R^2) = 0.5, and with every
+ *                    bounce L = 0.5 / (1 - rho) = 1. Not for path-uniform*, which cannot hit a point.
+ *   environment      a diffuse plane of albedo rho under a constant environment L, seen from above:
+ *                    each point sees only sky, so L_o = rho L exactly.
+ *   polygon          a diffuse patch lit by a square emitter, direct light only (max depth 1):
+ *                    irradiance by Lambert's closed form for a polygon,
+ *                    E = L/2 sum_i acos(u_i . u_i+1) n . normalize(u_i x u_i+1),
+ *                    averaged over the same camera rays on a 16 x 16 grid per pixel.
+ *
+ * Tolerance: |image mean - answer| <= 3.89 standard errors of the mean (two-sided alpha = 1e-4 per
+ * check), the error from the per-pixel variances of the means, plus a relative 1e-5 for float
+ * rounding, which matters only where the estimator has no variance (direct light from a point).
+ *
+ * Checked against injected bugs (test_injected_bugs_fail): the light cosine dropped in light
+ * sampling (polygon scene, path-nee: rejected), Russian roulette without division (point-in-sphere:
+ * rejected), the intensity read as power (I / 4 pi; point-in-sphere: rejected). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "fn_render.h"
+#include "fn_sampling.h"
+#include "test_support.h"
+
+#define Z_CRITICAL 3.89
+#define SIZE 8
+
+typedef struct measured {
+    double mean, std_error;
+} measured;
+
+static measured render_mean(fn_context *ctx, fn_scene *scene, const char *accel_name, const char *integ_name,
+                            uint32_t max_depth, fn_fault fault, uint32_t spp)
+{
+    fn_accel *accel;
+    fn_integrator *integ;
+    fn_film *film;
+    assert_int_equal(fn_accel_create(ctx, accel_name, &accel), FN_OK);
+    assert_int_equal(fn_accel_build(accel, fn_scene_prims(scene)), FN_OK);
+    assert_int_equal(fn_integrator_create(ctx, integ_name, &integ), FN_OK);
+    fn_integrator_set_max_depth(integ, max_depth);
+    fn_integrator_set_fault(integ, fault);
+    assert_int_equal(fn_integrator_prepare(ctx, integ, scene, accel), FN_OK);
+    const fn_camera *cam = fn_scene_camera(scene);
+    assert_int_equal(fn_film_create(ctx, cam->width, cam->height, &film), FN_OK);
+    fn_render_settings rs = {NULL, spp, 0, 7, 0, NULL, NULL};
+    fn_render_stats stats;
+    assert_int_equal(fn_render(ctx, scene, accel, integ, &rs, film, &stats), FN_OK);
+    assert_int_equal(stats.nonfinite, 0);
+    double sum = 0.0, var = 0.0;
+    uint32_t n = cam->width * cam->height;
+    for (uint32_t y = 0; y < cam->height; ++y) {
+        for (uint32_t x = 0; x < cam->width; ++x) {
+            fn_rgb m = fn_film_mean(film, x, y), v = fn_film_variance_of_mean(film, x, y);
+            sum += m.g;
+            var += v.g;
+        }
+    }
+    fn_film_release(film);
+    fn_integrator_release(integ);
+    fn_accel_release(accel);
+    return (measured){sum / n, sqrt(var) / n};
+}
+
+static bool agrees(measured m, double expected, const char *what)
+{
+    /* plus a relative 1e-5 for the float rounding of estimators with (almost) no variance */
+    double tol = Z_CRITICAL * m.std_error + 1e-5 * fabs(expected);
+    bool ok = fabs(m.mean - expected) <= tol;
+    print_message("%-40s mean %.6f expected %.6f (z %.2f)%s\n", what, m.mean, expected,
+                  m.std_error > 0.0 ? (m.mean - expected) / m.std_error : 0.0, ok ? "" : "  <- REJECTED");
+    return ok;
+}
+
+static void set_camera(fn_context *ctx, fn_scene *s, fn_vec3 eye, fn_vec3 target, fn_vec3 up, float fov)
+{
+    fn_camera cam;
+    assert_int_equal(fn_camera_init(ctx, &cam, eye, target, up, fov, SIZE, SIZE), FN_OK);
+    fn_scene_set_camera(s, &cam);
+}
+
+static fn_scene *point_in_sphere(fn_context *ctx, float intensity)
+{
+    fn_scene *s;
+    assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
+    fn_material_desc d = {.model = "diffuse", .albedo = fn_rgb3(0.5f, 0.5f, 0.5f)};
+    uint32_t mat = test_add_material(s, ctx, d);
+    fn_sphere sp = {fn_v3(0, 0, 0), 1.0f};
+    assert_int_equal(fn_scene_add_sphere(s, &sp, mat), FN_OK);
+    fn_light_desc l = {.kind = FN_LIGHT_POINT, .position = fn_v3(0, 0, 0),
+                       .intensity = fn_rgb3(intensity, intensity, intensity)};
+    assert_int_equal(fn_scene_add_light(s, &l), FN_OK);
+    set_camera(ctx, s, fn_v3(0, 0, 0), fn_v3(0, 0, 1), fn_v3(0, 1, 0), 90.0f);
+    assert_int_equal(fn_scene_commit(s), FN_OK);
+    return s;
+}
+
+static void add_quad(fn_scene *s, fn_vec3 a, fn_vec3 b, fn_vec3 c, fn_vec3 d, uint32_t mat)
+{
+    fn_triangle t1 = {a, b, c}, t2 = {a, c, d};
+    assert_int_equal(fn_scene_add_triangle(s, &t1, mat), FN_OK);
+    assert_int_equal(fn_scene_add_triangle(s, &t2, mat), FN_OK);
+}
+
+#define ENV_ALBEDO 0.6f
+#define ENV_RADIANCE 0.75f
+
+static fn_scene *plane_under_environment(fn_context *ctx)
+{
+    fn_scene *s;
+    assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
+    fn_material_desc d = {.model = "diffuse", .albedo = fn_rgb3(ENV_ALBEDO, ENV_ALBEDO, ENV_ALBEDO)};
+    uint32_t mat = test_add_material(s, ctx, d);
+    /* normal +y (counter-clockwise seen from above) */
+    add_quad(s, fn_v3(-10, 0, -10), fn_v3(-10, 0, 10), fn_v3(10, 0, 10), fn_v3(10, 0, -10), mat);
+    fn_light_desc l = {.kind = FN_LIGHT_ENVIRONMENT, .radiance = fn_rgb3(ENV_RADIANCE, ENV_RADIANCE, ENV_RADIANCE)};
+    assert_int_equal(fn_scene_add_light(s, &l), FN_OK);
+    set_camera(ctx, s, fn_v3(0, 3, 0), fn_v3(0, 0, 0), fn_v3(0, 0, 1), 40.0f);
+    assert_int_equal(fn_scene_commit(s), FN_OK);
+    return s;
+}
+
+#define POLY_ALBEDO 0.8f
+#define POLY_RADIANCE 2.0f
+static const fn_vec3 light_square[4] = {{-0.5f, 1.0f, -0.5f}, {0.5f, 1.0f, -0.5f}, {0.5f, 1.0f, 0.5f},
+                                        {-0.5f, 1.0f, 0.5f}};
+
+static fn_scene *patch_under_square(fn_context *ctx)
+{
+    fn_scene *s;
+    assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
+    fn_material_desc d = {.model = "diffuse", .albedo = fn_rgb3(POLY_ALBEDO, POLY_ALBEDO, POLY_ALBEDO)};
+    fn_material_desc e = {.model = "emission", .emission = fn_rgb3(POLY_RADIANCE, POLY_RADIANCE, POLY_RADIANCE)};
+    uint32_t mat = test_add_material(s, ctx, d), light = test_add_material(s, ctx, e);
+    add_quad(s, fn_v3(-3, 0, -3), fn_v3(-3, 0, 3), fn_v3(3, 0, 3), fn_v3(3, 0, -3), mat);
+    /* emits downwards: counter-clockwise seen from below */
+    add_quad(s, light_square[0], light_square[1], light_square[2], light_square[3], light);
+    /* looking down past the light's edge at the receiver between x = 0.6 and 1.6 */
+    set_camera(ctx, s, fn_v3(1.1f, 0.9f, 0.0f), fn_v3(1.1f, 0.0f, 0.0f), fn_v3(0, 0, 1), 40.0f);
+    assert_int_equal(fn_scene_commit(s), FN_OK);
+    return s;
+}
+
+/* Lambert's formula for the irradiance at x (normal n) from a polygon of radiance L. */
+static double polygon_irradiance(fn_vec3 x, fn_vec3 n, const fn_vec3 *poly, int count, double radiance)
+{
+    double sum = 0.0;
+    for (int i = 0; i < count; ++i) {
+        fn_vec3 a = fn_normalize(fn_sub(poly[i], x)), b = fn_normalize(fn_sub(poly[(i + 1) % count], x));
+        double angle = acos(fmax(-1.0, fmin(1.0, (double)fn_dot(a, b))));
+        sum += angle * fn_dot(n, fn_normalize(fn_cross(a, b)));
+    }
+    return 0.5 * radiance * fabs(sum);
+}
+
+/* The exact image mean: the radiance rho E / pi at the points the camera's rays reach, on a
+ * 16 x 16 grid per pixel. */
+static double polygon_answer(const fn_scene *s)
+{
+    const fn_camera *cam = fn_scene_camera(s);
+    double sum = 0.0;
+    int n = 0;
+    for (uint32_t y = 0; y < cam->height * 16; ++y) {
+        for (uint32_t x = 0; x < cam->width * 16; ++x) {
+            fn_ray r = fn_camera_ray(cam, (x + 0.5f) / 16.0f, (y + 0.5f) / 16.0f);
+            float t = -r.org.y / r.dir.y;
+            fn_vec3 p = fn_add(r.org, fn_scale(r.dir, t));
+            sum += POLY_ALBEDO / 3.14159265358979323846 * polygon_irradiance(p, fn_v3(0, 1, 0), light_square, 4, POLY_RADIANCE);
+            n++;
+        }
+    }
+    return sum / n;
+}
+
+static void test_integrators(void **state)
+{
+    (void)state;
+    fn_context *ctx = fn_context_create();
+    static const char *const all[] = {"path", "path-mis", "path-nee", "path-uniform-rr", "path-uniform", NULL};
+    fn_scene *sphere = point_in_sphere(ctx, FN_PI);
+    fn_scene *env = plane_under_environment(ctx);
+    fn_scene *poly = patch_under_square(ctx);
+    double poly_expected = polygon_answer(poly);
+    char what[128];
+    for (const char *const *name = all; *name; ++name) {
+        bool finds_points = strncmp(*name, "path-uniform", 12) != 0;
+        if (finds_points) {
+            snprintf(what, sizeof what, "point-in-sphere, %s", *name);
+            assert_true(agrees(render_mean(ctx, sphere, "bvh", *name, 64, FN_FAULT_NONE, 32), 1.0, what));
+            snprintf(what, sizeof what, "point-in-sphere direct, %s", *name);
+            assert_true(agrees(render_mean(ctx, sphere, "bvh", *name, 1, FN_FAULT_NONE, 4), 0.5, what));
+        }
+        snprintf(what, sizeof what, "environment, %s", *name);
+        assert_true(agrees(render_mean(ctx, env, "bvh", *name, 64, FN_FAULT_NONE, 64), ENV_ALBEDO * ENV_RADIANCE,
+                           what));
+        snprintf(what, sizeof what, "polygon, %s", *name);
+        assert_true(agrees(render_mean(ctx, poly, "bvh", *name, 1, FN_FAULT_NONE, 256), poly_expected, what));
+    }
+    fn_scene_release(sphere);
+    fn_scene_release(env);
+    fn_scene_release(poly);
+    fn_context_release(ctx);
+}
+
+static void test_accelerators(void **state)
+{
+    (void)state;
+    fn_context *ctx = fn_context_create();
+    fn_scene *sphere = point_in_sphere(ctx, FN_PI);
+    fn_scene *env = plane_under_environment(ctx);
+    fn_scene *poly = patch_under_square(ctx);
+    double poly_expected = polygon_answer(poly);
+    char what[128];
+    for (const char *const *name = fn_accel_names(); *name; ++name) {
+        snprintf(what, sizeof what, "point-in-sphere, %s", *name);
+        assert_true(agrees(render_mean(ctx, sphere, *name, "path", 64, FN_FAULT_NONE, 16), 1.0, what));
+        snprintf(what, sizeof what, "environment, %s", *name);
+        assert_true(agrees(render_mean(ctx, env, *name, "path", 64, FN_FAULT_NONE, 16), ENV_ALBEDO * ENV_RADIANCE,
+                           what));
+        snprintf(what, sizeof what, "polygon, %s", *name);
+        assert_true(agrees(render_mean(ctx, poly, *name, "path", 1, FN_FAULT_NONE, 64), poly_expected, what));
+    }
+    fn_scene_release(sphere);
+    fn_scene_release(env);
+    fn_scene_release(poly);
+    fn_context_release(ctx);
+}
+
+static void test_injected_bugs_fail(void **state)
+{
+    (void)state;
+    fn_context *ctx = fn_context_create();
+    fn_scene *poly = patch_under_square(ctx);
+    double poly_expected = polygon_answer(poly);
+    assert_false(agrees(render_mean(ctx, poly, "bvh", "path-nee", 1, FN_FAULT_NO_LIGHT_COSINE, 256), poly_expected,
+                        "injected no-light-cosine, polygon"));
+    fn_scene_release(poly);
+    fn_scene *sphere = point_in_sphere(ctx, FN_PI);
+    assert_false(agrees(render_mean(ctx, sphere, "bvh", "path", 64, FN_FAULT_NO_RR_DIVISION, 32), 1.0,
+                        "injected no-rr-division, point-in-sphere"));
+    fn_scene_release(sphere);
+    sphere = point_in_sphere(ctx, FN_PI / (4.0f * FN_PI));
+    assert_false(agrees(render_mean(ctx, sphere, "bvh", "path", 64, FN_FAULT_NONE, 32), 1.0,
+                        "injected intensity read as power, point-in-sphere"));
+    fn_scene_release(sphere);
+    fn_context_release(ctx);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_integrators),
+        cmocka_unit_test(test_accelerators),
+        cmocka_unit_test(test_injected_bugs_fail),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
