@@ -1,0 +1,243 @@
+/* Lights and textures: exact values. The spot light's attenuation against Cycles 3.4's formula,
+ * the checker's parity against POV-Ray's pattern (negative coordinates included), image lookups at
+ * texel centres and between them, sRGB decoding, power-proportional light choice, and the scene
+ * file's light and texture keys with their errors. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "fn_sampling.h"
+#include "fn_scene.h"
+#include "fn_texture.h"
+#include "image/oiio_bridge.h"
+#include "test_support.h"
+
+static void test_spot_attenuation(void **state)
+{
+    (void)state;
+    fn_light_desc spot = {.kind = FN_LIGHT_SPOT, .direction = fn_v3(0, 0, -2), .intensity = fn_rgb3(4, 4, 4),
+                          .spot_size = 60.0f, .spot_blend = 0.5f};
+    /* on the axis: full intensity (cos = 1, past the fade) */
+    assert_float_equal(fn_light_intensity(&spot, fn_v3(0, 0, -1)).r, 4.0f, 1e-6f);
+    /* outside the 30-degree half angle: nothing */
+    float a = 31.0f * FN_PI / 180.0f;
+    assert_float_equal(fn_light_intensity(&spot, fn_v3(sinf(a), 0, -cosf(a))).r, 0.0f, 0.0f);
+    /* inside the fade: I c smoothstep((c - cos_half) / ((1 - cos_half) blend)) */
+    a = 28.0f * FN_PI / 180.0f;
+    float c = cosf(a), cos_half = cosf(30.0f * FN_PI / 180.0f), t = (c - cos_half) / ((1.0f - cos_half) * 0.5f);
+    float expected = 4.0f * c * t * t * (3.0f - 2.0f * t);
+    assert_float_equal(fn_light_intensity(&spot, fn_v3(sinf(a), 0, -cosf(a))).r, expected, 1e-5f);
+    /* past the fade the cosine alone remains */
+    a = 5.0f * FN_PI / 180.0f;
+    assert_float_equal(fn_light_intensity(&spot, fn_v3(0, sinf(a), -cosf(a))).g, 4.0f * cosf(a), 1e-5f);
+    fn_light_desc point = {.kind = FN_LIGHT_POINT, .intensity = fn_rgb3(1, 2, 3)};
+    assert_float_equal(fn_light_intensity(&point, fn_v3(0, 1, 0)).b, 3.0f, 0.0f);
+}
+
+static void test_checker(void **state)
+{
+    (void)state;
+    fn_context *ctx = fn_context_create();
+    fn_texture_desc d = {.kind = FN_TEXTURE_CHECKER, .colors = {{1, 1, 1}, {0.1f, 0.2f, 0.3f}}, .scale = 2.0f};
+    fn_texture *t;
+    assert_int_equal(fn_texture_create(ctx, &d, &t), FN_OK);
+    /* POV-Ray: even floor sum -> first colour; cells are [2k, 2k + 2) */
+    fn_texture_point at = {fn_v3(0.5f, 0.5f, 0.5f), 0, 0};
+    assert_float_equal(fn_texture_eval(t, &at).r, 1.0f, 0.0f);
+    at.p = fn_v3(2.5f, 0.5f, 0.5f);
+    assert_float_equal(fn_texture_eval(t, &at).r, 0.1f, 0.0f);
+    at.p = fn_v3(-0.5f, 0.5f, 0.5f); /* floor(-0.25) = -1: odd */
+    assert_float_equal(fn_texture_eval(t, &at).r, 0.1f, 0.0f);
+    at.p = fn_v3(-0.5f, -0.5f, 0.5f); /* -1 + -1 = -2: even */
+    assert_float_equal(fn_texture_eval(t, &at).r, 1.0f, 0.0f);
+    at.p = fn_v3(3e38f, -3e38f, 1e30f); /* huge coordinates: defined, no overflow */
+    fn_rgb v = fn_texture_eval(t, &at);
+    assert_true(v.r == 1.0f || v.r == 0.1f);
+    assert_float_equal(fn_texture_max(t).g, 1.0f, 0.0f);
+    fn_texture_release(t);
+    d.colors[1] = fn_rgb3(1.5f, 0, 0);
+    assert_int_equal(fn_texture_create(ctx, &d, &t), FN_ERROR_INPUT);
+    assert_non_null(strstr(fn_context_error(ctx), "colors[1]"));
+    d.colors[1] = fn_rgb3(0, 0, 0);
+    d.scale = 0.0f;
+    assert_int_equal(fn_texture_create(ctx, &d, &t), FN_ERROR_INPUT);
+    fn_texture_release(NULL);
+    fn_context_release(ctx);
+}
+
+static void write_image(const char *path, const char *format, int w, int h, const float *rgb)
+{
+    static const char *const names[] = {"R", "G", "B"};
+    char err[256];
+    assert_int_equal(fn_oiio_write(path, format, w, h, 3, names, rgb, NULL, NULL, 0, err, sizeof err), FN_OIIO_OK);
+}
+
+static void test_image_texture(void **state)
+{
+    (void)state;
+    fn_context *ctx = fn_context_create();
+    /* 2 x 2, row 0 at the top: top row red-ish, bottom row green-ish */
+    const float pixels[12] = {0.8f, 0, 0, 0.4f, 0, 0, 0, 0.6f, 0, 0, 0.2f, 0};
+    const char *exr = FN_TEST_TMP_DIR "/texture-2x2.exr";
+    write_image(exr, "openexr", 2, 2, pixels);
+    fn_texture_desc d = {.kind = FN_TEXTURE_IMAGE, .file = exr};
+    fn_texture *t;
+    assert_int_equal(fn_texture_create(ctx, &d, &t), FN_OK);
+    /* texel centres: (0.25, 0.75) is the top-left texel (v = 1 is the top) */
+    fn_texture_point at = {fn_v3(0, 0, 0), 0.25f, 0.75f};
+    assert_float_equal(fn_texture_eval(t, &at).r, 0.8f, 1e-6f);
+    at.u = 0.75f, at.v = 0.25f; /* bottom-right */
+    assert_float_equal(fn_texture_eval(t, &at).g, 0.2f, 1e-6f);
+    at.u = 0.5f, at.v = 0.75f; /* between the two top texels */
+    assert_float_equal(fn_texture_eval(t, &at).r, 0.6f, 1e-6f);
+    at.u = 1.25f, at.v = -0.25f; /* wraps to (0.25, 0.75) */
+    assert_float_equal(fn_texture_eval(t, &at).r, 0.8f, 1e-6f);
+    at.u = NAN; /* no undefined behaviour from bad coordinates */
+    (void)fn_texture_eval(t, &at);
+    fn_texture_release(t);
+
+    /* an sRGB PNG: 8-bit 188 decodes to linear ((188/255 + 0.055) / 1.055)^2.4 */
+    const float grey[12] = {188 / 255.0f, 188 / 255.0f, 188 / 255.0f, 188 / 255.0f, 188 / 255.0f, 188 / 255.0f,
+                            188 / 255.0f, 188 / 255.0f, 188 / 255.0f, 188 / 255.0f, 188 / 255.0f, 188 / 255.0f};
+    const char *png = FN_TEST_TMP_DIR "/texture-2x2.png";
+    write_image(png, "png", 2, 2, grey);
+    d.file = png;
+    assert_int_equal(fn_texture_create(ctx, &d, &t), FN_OK);
+    at.u = 0.3f, at.v = 0.6f;
+    assert_float_equal(fn_texture_eval(t, &at).b, powf((188 / 255.0f + 0.055f) / 1.055f, 2.4f), 1e-5f);
+    fn_texture_release(t);
+
+    /* texels above 1 would create energy: refused, naming the texel */
+    const float bright[12] = {2.0f, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+    write_image(exr, "openexr", 2, 2, bright);
+    d.file = exr;
+    assert_int_equal(fn_texture_create(ctx, &d, &t), FN_ERROR_INPUT);
+    assert_non_null(strstr(fn_context_error(ctx), "texel (0, 0)"));
+    d.file = FN_TEST_TMP_DIR "/no-such-texture.png";
+    assert_int_equal(fn_texture_create(ctx, &d, &t), FN_ERROR_IO);
+    assert_non_null(strstr(fn_context_error(ctx), "no-such-texture.png"));
+    fn_context_release(ctx);
+}
+
+static void test_lights_by_power(void **state)
+{
+    (void)state;
+    fn_context *ctx = fn_context_create();
+    fn_scene *s;
+    assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
+    fn_material_desc e = {.model = "emission", .emission = fn_rgb3(1, 1, 1)};
+    uint32_t light = test_add_material(s, ctx, e);
+    fn_triangle tri = {fn_v3(0, 0, 0), fn_v3(1, 0, 0), fn_v3(0, 1, 0)}; /* area 1/2: power pi / 2 */
+    assert_int_equal(fn_scene_add_triangle(s, &tri, light), FN_OK);
+    fn_light_desc p = {.kind = FN_LIGHT_POINT, .position = fn_v3(0, 0, 5), .intensity = fn_rgb3(0.375f, 0.375f, 0.375f)};
+    assert_int_equal(fn_scene_add_light(s, &p), FN_OK); /* power 4 pi 0.375 = 1.5 pi */
+    fn_camera cam;
+    assert_int_equal(fn_camera_init(ctx, &cam, fn_v3(0, 0, 3), fn_v3(0, 0, 0), fn_v3(0, 1, 0), 40, 4, 4), FN_OK);
+    fn_scene_set_camera(s, &cam);
+    assert_int_equal(fn_scene_commit(s), FN_OK);
+    assert_int_equal(fn_scene_light_count(s), 2);
+    assert_int_equal(fn_scene_light_kind(s, 0), FN_LIGHT_POINT);
+    assert_int_equal(fn_scene_light_kind(s, 1), FN_LIGHT_AREA);
+    assert_float_equal(fn_scene_light_pmf(s, 0), 0.75f, 1e-6f);
+    assert_float_equal(fn_scene_light_pmf(s, 1), 0.25f, 1e-6f);
+    /* the point light's sample: I / d^2 along the unit direction, pdf = its pmf */
+    fn_light_sample ls;
+    assert_true(fn_scene_sample_light(s, fn_v3(0, 0, 1), 0.1f, 0.5f, 0.5f, &ls));
+    assert_true(ls.delta);
+    assert_float_equal(ls.li.r, 0.375f / 16.0f, 1e-7f);
+    assert_float_equal(ls.pdf, 0.75f, 1e-6f);
+    assert_float_equal(ls.wi.z, 1.0f, 0.0f);
+    assert_true(fn_scene_sample_light(s, fn_v3(0.2f, 0.2f, 1), 0.9f, 0.5f, 0.5f, &ls));
+    assert_false(ls.delta);
+    assert_int_equal(ls.light, 1);
+    fn_scene_release(s);
+    fn_context_release(ctx);
+}
+
+static const char *load_error(fn_context *ctx, const char *json)
+{
+    const char *path = FN_TEST_TMP_DIR "/lights-textures.json";
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(json, f);
+    fclose(f);
+    fn_scene *s = NULL;
+    fn_status st = fn_scene_load(ctx, path, &s);
+    fn_scene_release(s);
+    return st == FN_OK ? NULL : fn_context_error(ctx);
+}
+
+#define SCENE_HEAD                                                                                                 \
+    "{\"format\": 1, \"camera\": {\"eye\": [0, 0, 5], \"target\": [0, 0, 0], \"fov\": 40},"
+#define SHAPES "\"shapes\": [{\"type\": \"sphere\", \"material\": \"m\", \"centre\": [0, 0, 0], \"radius\": 1}]"
+
+static void test_scene_file_keys(void **state)
+{
+    (void)state;
+    fn_context *ctx = fn_context_create();
+    assert_null(load_error(ctx, SCENE_HEAD "\"materials\": {\"m\": {\"type\": \"diffuse\", \"albedo\": {\"type\": "
+                                           "\"checker\", \"scale\": 0.5, \"colors\": [[1, 1, 1], [0, 0, 0]]}}}," SHAPES
+                                           ", \"lights\": [{\"type\": \"point\", \"position\": [0, 3, 0], "
+                                           "\"intensity\": [10, 10, 10]}, {\"type\": \"spot\", \"position\": [0, 3, 0],"
+                                           " \"direction\": [0, -1, 0], \"intensity\": [1, 1, 1]}, {\"type\": "
+                                           "\"environment\", \"radiance\": [0.1, 0.2, 0.3]}]}"));
+    const char *m = "\"materials\": {\"m\": {\"type\": \"diffuse\", \"albedo\": [0.5, 0.5, 0.5]}},";
+    char buf[2048];
+    struct {
+        const char *lights, *expect;
+    } bad[] = {
+        {"[{\"type\": \"laser\"}]", "lights[0].type: unknown light type"},
+        {"[{\"type\": \"point\", \"position\": [0, 1, 0], \"intensity\": [-1, 0, 0]}]", "lights[0]: light intensity"},
+        {"[{\"type\": \"point\", \"intensity\": [1, 1, 1]}]", "lights[0].position: missing"},
+        {"[{\"type\": \"spot\", \"position\": [0, 1, 0], \"intensity\": [1, 1, 1], \"direction\": [0, 0, 0]}]",
+         "spot light direction"},
+        {"[{\"type\": \"spot\", \"position\": [0, 1, 0], \"intensity\": [1, 1, 1], \"direction\": [0, -1, 0], "
+         "\"spot_size\": 200}]",
+         "spot_size"},
+        {"[{\"type\": \"environment\", \"radiance\": [1, 1, 1]}, {\"type\": \"environment\", \"radiance\": [1, 1, "
+         "1]}]",
+         "lights[1]: a scene has at most one environment"},
+        {"[{\"type\": \"point\", \"position\": [0, 1, 0], \"intensity\": [1, 1, 1], \"colour\": 3}]",
+         "lights[0].colour: unknown key"},
+        {"{}", "lights: expected an array"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
+        snprintf(buf, sizeof buf, SCENE_HEAD "%s" SHAPES ", \"lights\": %s}", m, bad[i].lights);
+        const char *err = load_error(ctx, buf);
+        assert_non_null(err);
+        if (!strstr(err, bad[i].expect)) {
+            fail_msg("case %zu: '%s' does not contain '%s'", i, err, bad[i].expect);
+        }
+    }
+    const char *bad_textures[][2] = {
+        {"{\"type\": \"checker\", \"colors\": [[1, 1, 1]]}", "materials.m.albedo.colors: expected an array of 2"},
+        {"{\"type\": \"checker\", \"scale\": -1, \"colors\": [[1, 1, 1], [0, 0, 0]]}", "albedo.scale: must be positive"},
+        {"{\"type\": \"marble\"}", "albedo.type: unknown texture type"},
+        {"{\"type\": \"image\", \"file\": \"missing.png\"}", "materials.m.albedo: "},
+    };
+    for (size_t i = 0; i < sizeof bad_textures / sizeof bad_textures[0]; ++i) {
+        snprintf(buf, sizeof buf, SCENE_HEAD "\"materials\": {\"m\": {\"type\": \"diffuse\", \"albedo\": %s}}," SHAPES "}",
+                 bad_textures[i][0]);
+        const char *err = load_error(ctx, buf);
+        assert_non_null(err);
+        if (!strstr(err, bad_textures[i][1])) {
+            fail_msg("texture case %zu: '%s' does not contain '%s'", i, err, bad_textures[i][1]);
+        }
+    }
+    fn_context_release(ctx);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_spot_attenuation), cmocka_unit_test(test_checker),
+        cmocka_unit_test(test_image_texture),    cmocka_unit_test(test_lights_by_power),
+        cmocka_unit_test(test_scene_file_keys),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
