@@ -36,6 +36,8 @@ add_library(furnace_engine STATIC
   src/procedural/procedural.c
   src/bench/accel_bench.c
   src/image/film.c
+  src/image/image.c
+  src/image/compare.c
   src/image/oiio_bridge.cpp
 )
 target_include_directories(furnace_engine PUBLIC include PRIVATE src)
@@ -46,7 +48,7 @@ target_link_libraries(furnace_engine
   PUBLIC OpenMP::OpenMP_C m
   PRIVATE PkgConfig::JANSSON PkgConfig::ASSIMP PkgConfig::OIIO PkgConfig::LIBCRYPTO)
 
-add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c cli/cmd_trace.c)
+add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c cli/cmd_trace.c cli/cmd_compare.c)
 target_link_libraries(furnace PRIVATE furnace_engine)
 target_include_directories(furnace PRIVATE cli)
 set_target_properties(furnace PROPERTIES LINKER_LANGUAGE CXX RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -12,6 +12,8 @@ static const fn_command commands[] = {
     {"bench", "bench", "compare accelerators on shared ray sets", cmd_bench, cmd_bench_usage},
     {"trace", "trace SCENE.json", "trace rays from a text file through an accelerator, write the hits",
      cmd_trace, cmd_trace_usage},
+    {"compare", "compare TEST REF", "compare a render with a reference EXR: metrics and z-test", cmd_compare,
+     cmd_compare_usage},
 };
 enum { NCOMMANDS = sizeof commands / sizeof commands[0] };
 

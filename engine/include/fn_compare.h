@@ -1,0 +1,75 @@
+/* fn_compare.h: an image against a reference (definitions in docs/compare.md).
+ *
+ * Error metrics over all finite pixel-channels, with d = test - ref:
+ *   MSE = mean d^2, RMSE = sqrt(MSE), relMSE = mean d^2 / (|ref| + rel_epsilon)^2,
+ *   SMAPE = mean |d| / (|test| + |ref| + smape_epsilon), PSNR = 10 log10(peak^2 / MSE) with peak the
+ *   largest reference value, max abs error = max |d|.
+ * Variance-aware test (as Mitsuba 3's render tests): per pixel-channel z = |d| / sqrt(var_t + var_r)
+ * with the variances of the means; it accepts when the two-sided p-value 2 (1 - Phi(z)) is at least
+ * the per-test significance alpha_1 = 1 - (1 - alpha)^(1/N) (Sidak over the N pixel-channels), or
+ * when |d| <= abs_tolerance + rel_tolerance |ref| (which decides the pixel-channels where both
+ * variances are 0, such as a directly seen emitter, and deterministic references). The images agree
+ * when at least min_accept of the pixel-channels accept and no value is NaN or infinite. */
+#ifndef FN_COMPARE_H
+#define FN_COMPARE_H
+
+#include <stdbool.h>
+#include <stdint.h>
+#include "fn_context.h"
+#include "fn_image.h"
+
+typedef struct fn_compare_settings {
+    double alpha;          /* family-wise significance of the z-test (0.01) */
+    double min_accept;     /* fraction of pixel-channels that must accept (0.9975) */
+    double abs_tolerance;  /* |d| at or below this always accepts (0) */
+    double rel_tolerance;  /* ... and so does |d| <= rel_tolerance |ref| (1e-5: float rounding) */
+    double rel_epsilon;    /* relMSE's denominator offset (0.01) */
+    double smape_epsilon;  /* SMAPE's denominator offset (0.01) */
+} fn_compare_settings;
+
+void fn_compare_settings_default(fn_compare_settings *s);
+
+typedef struct fn_compare_result {
+    uint32_t width, height;
+    uint64_t pixel_channels;   /* width x height x 3 */
+    uint64_t nonfinite_test;   /* pixel-channels whose mean or variance is NaN or infinite */
+    uint64_t nonfinite_ref;
+    double mse, rmse, rel_mse, smape, psnr; /* psnr is +inf when the images are equal */
+    double max_abs_error;
+    bool variance_used;        /* at least one image has variance channels */
+    double alpha_per_test;     /* alpha_1 */
+    double z_threshold;        /* the z at which p = alpha_1 */
+    double max_z;              /* largest finite z (0 without variances) */
+    uint64_t accepted;         /* pixel-channels that accepted (non-finite ones never do) */
+    double accepted_fraction;
+    bool pass;
+} fn_compare_result;
+
+/* Compares two images of the same size. Non-finite values do not make it fail (they make the
+ * result fail); a size mismatch or invalid settings do (FN_ERROR_INPUT). */
+fn_status fn_compare_images(fn_context *ctx, const fn_image *test, const fn_image *ref,
+                            const fn_compare_settings *settings, fn_compare_result *result);
+
+/* z of one pixel-channel: |d| / sqrt(var_t + var_r); +inf when d != 0 and both variances are 0, 0 when d = 0. */
+double fn_compare_z(double mean_t, double var_t, double mean_r, double var_r);
+/* Two-sided p-value of z under the standard normal. */
+double fn_compare_p_value(double z);
+
+/* False-colour images, 8-bit sRGB PNG, written atomically.
+ * Difference: per pixel e = mean over channels of (test - ref) / scale, red for e > 0 (test brighter),
+ * blue for e < 0, brightness |e| clamped to 1; scale > 0 is given, or 0 for the largest |e| in the
+ * image. Non-finite pixels are green.
+ * z-map: per pixel the largest z of its channels: grey z / z_threshold up to the threshold, red
+ * above it (a rejecting pixel), green when non-finite. */
+fn_status fn_compare_write_diff_png(fn_context *ctx, const fn_image *test, const fn_image *ref, double scale,
+                                    const char *path);
+fn_status fn_compare_write_zmap_png(fn_context *ctx, const fn_image *test, const fn_image *ref,
+                                    const fn_compare_settings *settings, const char *path);
+
+/* The settings and the result as a JSON object (non-finite numbers as null), written atomically;
+ * extra is an optional list of nextra string pairs added as top-level fields. */
+fn_status fn_compare_write_json(fn_context *ctx, const fn_compare_settings *settings,
+                                const fn_compare_result *result, const fn_image_attr *extra, size_t nextra,
+                                const char *path);
+
+#endif
