@@ -35,4 +35,5 @@ pkg_check_modules(LIBCRYPTO REQUIRED IMPORTED_TARGET libcrypto)
 
 enable_testing()
 add_subdirectory(engine)
+add_subdirectory(harness)
 add_subdirectory(tests)

@@ -48,7 +48,8 @@ target_link_libraries(furnace_engine
   PUBLIC OpenMP::OpenMP_C m
   PRIVATE PkgConfig::JANSSON PkgConfig::ASSIMP PkgConfig::OIIO PkgConfig::LIBCRYPTO)
 
-add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c cli/cmd_trace.c cli/cmd_compare.c)
-target_link_libraries(furnace PRIVATE furnace_engine)
+add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c cli/cmd_trace.c cli/cmd_compare.c
+  cli/cmd_suite.c cli/cmd_report.c)
+target_link_libraries(furnace PRIVATE furnace_engine furnace_harness)
 target_include_directories(furnace PRIVATE cli)
 set_target_properties(furnace PROPERTIES LINKER_LANGUAGE CXX RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

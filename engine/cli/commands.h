@@ -25,5 +25,9 @@ int cmd_trace(int argc, char **argv);
 void cmd_trace_usage(FILE *out);
 int cmd_compare(int argc, char **argv);
 void cmd_compare_usage(FILE *out);
+int cmd_suite(int argc, char **argv);
+void cmd_suite_usage(FILE *out);
+int cmd_report(int argc, char **argv);
+void cmd_report_usage(FILE *out);
 
 #endif

@@ -14,6 +14,8 @@ static const fn_command commands[] = {
      cmd_trace, cmd_trace_usage},
     {"compare", "compare TEST REF", "compare a render with a reference EXR: metrics and z-test", cmd_compare,
      cmd_compare_usage},
+    {"suite", "suite SUITE.json", "run a verification and benchmark suite, write its report", cmd_suite, cmd_suite_usage},
+    {"report", "report RUN_DIR", "rewrite a run's HTML report from its results.json", cmd_report, cmd_report_usage},
 };
 enum { NCOMMANDS = sizeof commands / sizeof commands[0] };
 

@@ -1,0 +1,30 @@
+# The harness: suites, measurements, history, plots and reports (docs/suites.md).
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+
+add_library(furnace_harness STATIC
+  src/suite.c
+  src/runner.c
+  src/convergence.c
+  src/image_compare.c
+  src/provenance.c
+  src/history.c
+  src/plots.c
+  src/report_html.c
+  src/util.c
+)
+target_include_directories(furnace_harness PUBLIC include PRIVATE src ${PROJECT_SOURCE_DIR}/engine/src
+                           ${PROJECT_SOURCE_DIR}/engine/src/core)
+target_link_libraries(furnace_harness PUBLIC furnace_engine PRIVATE PkgConfig::JANSSON PkgConfig::SQLITE3)
+
+# Provenance: what built this binary (the commit is read at run time, so it is never stale).
+string(TOUPPER "${CMAKE_BUILD_TYPE}" furnace_build_type)
+get_directory_property(furnace_options DIRECTORY ${PROJECT_SOURCE_DIR} COMPILE_OPTIONS)
+string(REPLACE ";" " " furnace_options "${furnace_options}")
+string(REGEX REPLACE "\\$<\\$<COMPILE_LANGUAGE:C>:([^>]*)>" "\\1" furnace_options "${furnace_options}")
+string(GENEX_STRIP "${furnace_options}" furnace_options)
+string(STRIP "${CMAKE_C_FLAGS} ${CMAKE_C_FLAGS_${furnace_build_type}} ${furnace_options}" furnace_flags)
+target_compile_definitions(furnace_harness PRIVATE
+  FN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FN_COMPILER="${CMAKE_C_COMPILER_ID} ${CMAKE_C_COMPILER_VERSION}"
+  FN_COMPILE_FLAGS="${furnace_flags}"
+  FN_BUILD_TYPE="${CMAKE_BUILD_TYPE}")

@@ -1,0 +1,231 @@
+/* The results history: one SQLite database (WAL, so a report can read while a run writes; a busy
+ * timeout, so two writers wait for each other instead of failing), one transaction per run. */
+#include <math.h>
+#include <sqlite3.h>
+#include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "harness.h"
+
+#define HN_BUSY_TIMEOUT_MS 30000
+
+static const char *const schema_sql =
+    "CREATE TABLE IF NOT EXISTS runs ("
+    " id INTEGER PRIMARY KEY, run_id TEXT NOT NULL, suite TEXT NOT NULL, started TEXT NOT NULL,"
+    " commit_id TEXT, dirty INTEGER, compiler TEXT, flags TEXT, cpu TEXT, host TEXT, threads INTEGER,"
+    " wall_seconds REAL, passed INTEGER NOT NULL);"
+    "CREATE TABLE IF NOT EXISTS case_results ("
+    " run INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE, name TEXT NOT NULL, passed INTEGER NOT NULL,"
+    " rmse REAL, relmse REAL, slope REAL, slope_se REAL, z_accepted REAL, mean_rel_variance REAL,"
+    " efficiency REAL, load_s REAL, build_s REAL, render_s REAL, mrays_per_s REAL, samples_per_s REAL,"
+    " PRIMARY KEY (run, name));"
+    "CREATE INDEX IF NOT EXISTS case_results_name ON case_results(name, run);";
+
+/* The metrics kept per case, in case_results' column order after passed. */
+static const char *const metric_columns[] = {"rmse", "relmse", "slope", "slope_se", "z_accepted",
+                                             "mean_rel_variance", "efficiency", "load_s", "build_s", "render_s",
+                                             "mrays_per_s", "samples_per_s"};
+enum { NMETRICS = sizeof metric_columns / sizeof metric_columns[0] };
+
+static fn_status db_fail(fn_context *ctx, sqlite3 *db, const char *path, const char *what)
+{
+    return fn_fail(ctx, FN_ERROR_IO, "history %s: %s: %s", path, what, db ? sqlite3_errmsg(db) : "cannot open");
+}
+
+static fn_status open_db(fn_context *ctx, const char *path, bool write, sqlite3 **out)
+{
+    *out = NULL;
+    sqlite3 *db = NULL;
+    /* Readers open read-write too: a WAL database needs its shared-memory file. */
+    int flags = write ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE : SQLITE_OPEN_READWRITE;
+    if (sqlite3_open_v2(path, &db, flags, NULL) != SQLITE_OK) {
+        fn_status st = db_fail(ctx, db, path, "cannot open");
+        sqlite3_close(db);
+        return st;
+    }
+    sqlite3_busy_timeout(db, HN_BUSY_TIMEOUT_MS);
+    if (write && (sqlite3_exec(db, "PRAGMA journal_mode=WAL; PRAGMA foreign_keys=ON;", NULL, NULL, NULL) != SQLITE_OK ||
+                  sqlite3_exec(db, schema_sql, NULL, NULL, NULL) != SQLITE_OK)) {
+        fn_status st = db_fail(ctx, db, path, "cannot set up the tables");
+        sqlite3_close(db);
+        return st;
+    }
+    *out = db;
+    return FN_OK;
+}
+
+static double metric(const json_t *c, const char *group, const char *key)
+{
+    const json_t *v = json_object_get(json_object_get(c, group), key);
+    return json_is_number(v) ? json_number_value(v) : NAN;
+}
+
+static void case_metrics(const json_t *c, double m[NMETRICS])
+{
+    const json_t *fit = json_object_get(json_object_get(c, "convergence"), "fit");
+    double v[NMETRICS] = {metric(c, "final", "rmse"),
+                          metric(c, "final", "relmse"),
+                          json_is_number(json_object_get(fit, "slope")) ? json_number_value(json_object_get(fit, "slope")) : NAN,
+                          json_is_number(json_object_get(fit, "slope_se")) ? json_number_value(json_object_get(fit, "slope_se")) : NAN,
+                          metric(c, "final", "z_accepted"),
+                          metric(c, "final", "mean_rel_variance"),
+                          metric(c, "final", "efficiency"),
+                          metric(c, "timing", "load_s"),
+                          metric(c, "timing", "build_s"),
+                          metric(c, "timing", "render_s"),
+                          metric(c, "timing", "mrays_per_s"),
+                          metric(c, "timing", "samples_per_s")};
+    memcpy(m, v, sizeof v);
+}
+
+static const char *str(const json_t *obj, const char *key)
+{
+    const json_t *v = json_object_get(obj, key);
+    return json_is_string(v) ? json_string_value(v) : "";
+}
+
+fn_status hn_history_record(fn_context *ctx, const char *path, const json_t *results)
+{
+    sqlite3 *db;
+    fn_status st = open_db(ctx, path, true, &db);
+    if (st != FN_OK) {
+        return st;
+    }
+    const json_t *prov = json_object_get(results, "provenance");
+    sqlite3_stmt *run = NULL, *cs = NULL;
+    /* BEGIN IMMEDIATE takes the write lock up front, so a concurrent writer waits (busy timeout)
+     * rather than failing half-way. */
+    bool ok = sqlite3_exec(db, "BEGIN IMMEDIATE", NULL, NULL, NULL) == SQLITE_OK;
+    ok = ok && sqlite3_prepare_v2(db,
+                                  "INSERT INTO runs (run_id, suite, started, commit_id, dirty, compiler, flags, cpu,"
+                                  " host, threads, wall_seconds, passed) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)",
+                                  -1, &run, NULL) == SQLITE_OK;
+    if (ok) {
+        sqlite3_bind_text(run, 1, str(results, "run_id"), -1, SQLITE_TRANSIENT);
+        sqlite3_bind_text(run, 2, str(results, "suite"), -1, SQLITE_TRANSIENT);
+        sqlite3_bind_text(run, 3, str(results, "started"), -1, SQLITE_TRANSIENT);
+        sqlite3_bind_text(run, 4, str(prov, "commit"), -1, SQLITE_TRANSIENT);
+        sqlite3_bind_int(run, 5, json_is_true(json_object_get(prov, "dirty")));
+        sqlite3_bind_text(run, 6, str(prov, "compiler"), -1, SQLITE_TRANSIENT);
+        sqlite3_bind_text(run, 7, str(prov, "flags"), -1, SQLITE_TRANSIENT);
+        sqlite3_bind_text(run, 8, str(prov, "cpu"), -1, SQLITE_TRANSIENT);
+        sqlite3_bind_text(run, 9, str(prov, "host"), -1, SQLITE_TRANSIENT);
+        sqlite3_bind_int(run, 10, (int)json_integer_value(json_object_get(prov, "threads")));
+        sqlite3_bind_double(run, 11, json_number_value(json_object_get(results, "wall_seconds")));
+        sqlite3_bind_int(run, 12, json_is_true(json_object_get(results, "passed")));
+        ok = sqlite3_step(run) == SQLITE_DONE;
+    }
+    sqlite3_int64 run_row = sqlite3_last_insert_rowid(db);
+    ok = ok && sqlite3_prepare_v2(db,
+                                  "INSERT INTO case_results VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)", -1, &cs,
+                                  NULL) == SQLITE_OK;
+    size_t i;
+    const json_t *c;
+    json_array_foreach(json_object_get(results, "cases"), i, c) {
+        if (!ok) {
+            break;
+        }
+        double m[NMETRICS];
+        case_metrics(c, m);
+        sqlite3_reset(cs);
+        sqlite3_bind_int64(cs, 1, run_row);
+        sqlite3_bind_text(cs, 2, str(c, "name"), -1, SQLITE_TRANSIENT);
+        sqlite3_bind_int(cs, 3, json_is_true(json_object_get(c, "passed")));
+        for (int k = 0; k < NMETRICS; ++k) {
+            if (isfinite(m[k])) {
+                sqlite3_bind_double(cs, 4 + k, m[k]);
+            } else {
+                sqlite3_bind_null(cs, 4 + k);
+            }
+        }
+        ok = sqlite3_step(cs) == SQLITE_DONE;
+    }
+    ok = ok && sqlite3_exec(db, "COMMIT", NULL, NULL, NULL) == SQLITE_OK;
+    if (!ok) {
+        st = db_fail(ctx, db, path, "cannot record the run");
+        sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
+    }
+    sqlite3_finalize(run);
+    sqlite3_finalize(cs);
+    sqlite3_close(db);
+    return st;
+}
+
+fn_status hn_history_trends(fn_context *ctx, const char *path, const json_t *results, int last, json_t **out)
+{
+    *out = NULL;
+    if (access(path, F_OK) != 0) {
+        *out = json_object(); /* no history yet */
+        return FN_OK;
+    }
+    sqlite3 *db;
+    fn_status st = open_db(ctx, path, false, &db);
+    if (st != FN_OK) {
+        return st;
+    }
+    /* This run's row (the latest with its run_id), so that earlier means recorded before it. */
+    sqlite3_stmt *q = NULL;
+    sqlite3_int64 this_run = -1;
+    bool ok = sqlite3_prepare_v2(db, "SELECT max(id) FROM runs WHERE run_id = ? AND suite = ?", -1, &q, NULL) ==
+              SQLITE_OK;
+    if (ok) {
+        sqlite3_bind_text(q, 1, str(results, "run_id"), -1, SQLITE_TRANSIENT);
+        sqlite3_bind_text(q, 2, str(results, "suite"), -1, SQLITE_TRANSIENT);
+        if (sqlite3_step(q) == SQLITE_ROW && sqlite3_column_type(q, 0) != SQLITE_NULL) {
+            this_run = sqlite3_column_int64(q, 0);
+        }
+    }
+    sqlite3_finalize(q);
+    q = NULL;
+    char sql[1024];
+    int n = snprintf(sql, sizeof sql, "SELECT r.id, r.run_id, r.started");
+    for (int k = 0; k < NMETRICS; ++k) {
+        n += snprintf(sql + n, sizeof sql - (size_t)n, ", c.%s", metric_columns[k]);
+    }
+    snprintf(sql + n, sizeof sql - (size_t)n,
+             " FROM case_results c JOIN runs r ON r.id = c.run WHERE c.name = ? AND r.suite = ?"
+             " AND (? < 0 OR r.id < ?) ORDER BY r.id DESC LIMIT ?");
+    ok = ok && sqlite3_prepare_v2(db, sql, -1, &q, NULL) == SQLITE_OK;
+    json_t *trends = json_object();
+    size_t i;
+    const json_t *c;
+    json_array_foreach(json_object_get(results, "cases"), i, c) {
+        if (!ok) {
+            break;
+        }
+        sqlite3_reset(q);
+        sqlite3_bind_text(q, 1, str(c, "name"), -1, SQLITE_TRANSIENT);
+        sqlite3_bind_text(q, 2, str(results, "suite"), -1, SQLITE_TRANSIENT);
+        sqlite3_bind_int64(q, 3, this_run);
+        sqlite3_bind_int64(q, 4, this_run);
+        sqlite3_bind_int(q, 5, last);
+        json_t *t = json_object();
+        json_t *runs = json_array();
+        json_t *cols[NMETRICS];
+        for (int k = 0; k < NMETRICS; ++k) cols[k] = json_array();
+        int rc;
+        while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
+            /* Newest first from the query; inserted at the front so the arrays read oldest first. */
+            json_array_insert_new(runs, 0, json_string((const char *)sqlite3_column_text(q, 1)));
+            for (int k = 0; k < NMETRICS; ++k) {
+                json_array_insert_new(cols[k], 0,
+                                      sqlite3_column_type(q, 3 + k) == SQLITE_NULL ? json_null()
+                                                                                    : json_real(sqlite3_column_double(q, 3 + k)));
+            }
+        }
+        ok = rc == SQLITE_DONE;
+        json_object_set_new(t, "runs", runs);
+        for (int k = 0; k < NMETRICS; ++k) json_object_set_new(t, metric_columns[k], cols[k]);
+        json_object_set_new(trends, str(c, "name"), t);
+    }
+    if (!ok) {
+        st = db_fail(ctx, db, path, "cannot read the history");
+        json_decref(trends);
+    } else {
+        *out = trends;
+    }
+    sqlite3_finalize(q);
+    sqlite3_close(db);
+    return st;
+}

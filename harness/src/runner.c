@@ -1,0 +1,498 @@
+/* Running a suite: for each case, load, build and render at spp = 1, 2, 4, ..., N with disjoint
+ * sample ranges (so the errors of the steps are independent and the least-squares fit's standard
+ * error means what it says), compare each step with the reference, time everything, and keep the
+ * last step's images. Then the accelerator benchmark if the suite asks for it, results.json, the
+ * history and the report. */
+#include <inttypes.h>
+#include <math.h>
+#include <omp.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fn_accel.h"
+#include "fn_bench.h"
+#include "fn_film.h"
+#include "fn_harness.h"
+#include "fn_integrator.h"
+#include "fn_render.h"
+#include "fn_scene.h"
+#include "harness.h"
+
+/* References used by several cases are loaded or rendered once per run. */
+typedef struct ref_entry {
+    char key[HN_PATH_MAX + 128];
+    hn_image *image;
+    char file[HN_PATH_MAX]; /* relative to the run folder, for a rendered one */
+} ref_entry;
+
+typedef struct runner {
+    fn_context *ctx;
+    const hn_suite *suite;
+    const fn_suite_options *opt;
+    int threads; /* resolved: > 0 */
+    ref_entry *refs;
+    size_t nrefs;
+} runner;
+
+static json_t *num_or_null(double v) { return isfinite(v) ? json_real(v) : json_null(); }
+
+static fn_status make_camera(fn_context *ctx, const fn_scene *scene, uint32_t w, uint32_t h, fn_camera *cam)
+{
+    *cam = *fn_scene_camera(scene);
+    if (w == 0) {
+        return FN_OK;
+    }
+    return fn_camera_init(ctx, cam, cam->eye, cam->target, cam->up, cam->vfov_degrees, w, h);
+}
+
+static fn_status render_film(fn_context *ctx, const fn_scene *scene, const fn_accel *accel, const fn_integrator *integ,
+                             const fn_camera *cam, uint32_t spp, uint64_t first, uint64_t seed, int threads,
+                             fn_film **film, fn_render_stats *rs)
+{
+    fn_status st = fn_film_create(ctx, cam->width, cam->height, film);
+    if (st != FN_OK) {
+        return st;
+    }
+    fn_render_settings r = {cam, spp, first, seed, threads, NULL, NULL};
+    st = fn_render(ctx, scene, accel, integ, &r, *film, rs);
+    if (st != FN_OK) {
+        fn_film_release(*film);
+        *film = NULL;
+    }
+    return st;
+}
+
+/* A furnace-rendered reference for the case's scene and size, made once per run. */
+static fn_status rendered_reference(runner *r, const hn_case *c, const fn_scene *scene, const fn_accel *accel,
+                                    const fn_camera *cam, ref_entry **out)
+{
+    fn_context *ctx = r->ctx;
+    char key[sizeof r->refs->key];
+    snprintf(key, sizeof key, "render:%s:%ux%u:%s:%u:%" PRIu64 ":%" PRId64, c->scene, cam->width, cam->height,
+             c->reference.integrator, c->reference.spp, c->reference.seed, c->max_depth);
+    for (size_t i = 0; i < r->nrefs; ++i) {
+        if (strcmp(r->refs[i].key, key) == 0) {
+            *out = &r->refs[i];
+            return FN_OK;
+        }
+    }
+    fn_integrator *integ = NULL;
+    fn_film *film = NULL;
+    fn_status st = fn_integrator_create(ctx, c->reference.integrator, &integ);
+    if (st == FN_OK) {
+        const fn_scene_settings *ss = fn_scene_settings_get(scene);
+        fn_integrator_set_max_depth(integ, c->max_depth >= 0 ? (uint32_t)c->max_depth : ss->max_depth);
+        fn_render_stats rs;
+        /* Its samples start far above any case's, so reference and case never share a stream. */
+        st = render_film(ctx, scene, accel, integ, cam, c->reference.spp, UINT64_C(1) << 40, c->reference.seed,
+                         r->threads, &film, &rs);
+    }
+    ref_entry *grown = st == FN_OK ? realloc(r->refs, (r->nrefs + 1) * sizeof *grown) : NULL;
+    if (st == FN_OK && !grown) {
+        st = fn_fail(ctx, FN_ERROR_MEMORY, "out of memory");
+    }
+    if (st == FN_OK) {
+        r->refs = grown;
+        ref_entry *e = &r->refs[r->nrefs];
+        *e = (ref_entry){0};
+        snprintf(e->key, sizeof e->key, "%s", key);
+        snprintf(e->file, sizeof e->file, "references/%zu-%s-%s-%uspp.exr", r->nrefs, c->scene_label,
+                 c->reference.integrator, c->reference.spp);
+        char dir[HN_PATH_MAX], path[2 * HN_PATH_MAX];
+        snprintf(dir, sizeof dir, "%s/references", r->opt->out_dir);
+        snprintf(path, sizeof path, "%s/%s", r->opt->out_dir, e->file);
+        char spp[32], seed[32];
+        snprintf(spp, sizeof spp, "%u", c->reference.spp);
+        snprintf(seed, sizeof seed, "%" PRIu64, c->reference.seed);
+        fn_image_attr attrs[] = {{"furnace:scene", c->scene}, {"furnace:integrator", c->reference.integrator},
+                                 {"furnace:spp", spp}, {"furnace:seed", seed}, {"furnace:first_sample", "2^40"}};
+        st = hn_mkdir_p(ctx, dir);
+        if (st == FN_OK) st = fn_film_write_exr(ctx, film, path, attrs, sizeof attrs / sizeof attrs[0]);
+        if (st == FN_OK) st = hn_image_from_film(ctx, film, &e->image);
+        if (st == FN_OK) {
+            r->nrefs++;
+            *out = e;
+        }
+    }
+    fn_film_release(film);
+    fn_integrator_release(integ);
+    return st;
+}
+
+static fn_status exr_reference(runner *r, const char *path, ref_entry **out)
+{
+    char key[sizeof r->refs->key];
+    snprintf(key, sizeof key, "exr:%s", path);
+    for (size_t i = 0; i < r->nrefs; ++i) {
+        if (strcmp(r->refs[i].key, key) == 0) {
+            *out = &r->refs[i];
+            return FN_OK;
+        }
+    }
+    ref_entry *grown = realloc(r->refs, (r->nrefs + 1) * sizeof *grown);
+    if (!grown) {
+        return fn_fail(r->ctx, FN_ERROR_MEMORY, "out of memory");
+    }
+    r->refs = grown;
+    ref_entry *e = &r->refs[r->nrefs];
+    *e = (ref_entry){0};
+    snprintf(e->key, sizeof e->key, "%s", key);
+    fn_status st = hn_image_load_reference(r->ctx, path, &e->image);
+    if (st == FN_OK) {
+        r->nrefs++;
+        *out = e;
+    }
+    return st;
+}
+
+static void add_failure(json_t *failures, const char *fmt, double a, double b)
+{
+    char buf[256];
+    snprintf(buf, sizeof buf, fmt, a, b);
+    json_array_append_new(failures, json_string(buf));
+}
+
+/* Runs one case; an error (bad scene, unknown name, I/O) is returned, a failed threshold is a result. */
+static fn_status run_case(runner *r, const hn_case *c, size_t index, json_t **out)
+{
+    fn_context *ctx = r->ctx;
+    *out = NULL;
+    fn_scene *scene = NULL;
+    fn_accel *accel = NULL;
+    fn_integrator *integ = NULL;
+    fn_film *film = NULL;
+    hn_image *final_img = NULL;
+    ref_entry *ref = NULL;
+    json_t *res = json_object();
+    json_t *failures = json_array();
+    json_t *conv = json_object();
+    json_t *j_spp = json_array(), *j_first = json_array(), *j_secs = json_array(), *j_rmse = json_array(),
+           *j_relmse = json_array(), *j_excess = json_array(), *j_relvar = json_array();
+    char dir_rel[64], dir[HN_PATH_MAX + 64];
+    snprintf(dir_rel, sizeof dir_rel, "cases/%03zu", index);
+    snprintf(dir, sizeof dir, "%s/%s", r->opt->out_dir, dir_rel);
+
+    double t0 = hn_now_seconds();
+    fn_status st = fn_scene_load(ctx, c->scene, &scene);
+    double load_s = hn_now_seconds() - t0;
+    fn_camera cam;
+    uint32_t max_depth = 0;
+    if (st == FN_OK) {
+        max_depth = c->max_depth >= 0 ? (uint32_t)c->max_depth : fn_scene_settings_get(scene)->max_depth;
+        st = fn_accel_create(ctx, c->accel, &accel);
+    }
+    if (st == FN_OK) st = fn_integrator_create(ctx, c->integrator, &integ);
+    double build_wall = 0.0;
+    fn_accel_stats as = {0};
+    if (st == FN_OK) {
+        fn_integrator_set_max_depth(integ, max_depth);
+        fn_integrator_set_fault(integ, c->fault);
+        t0 = hn_now_seconds();
+        st = fn_accel_build(accel, fn_scene_prims(scene));
+        build_wall = hn_now_seconds() - t0;
+        fn_accel_get_stats(accel, &as);
+    }
+    if (st == FN_OK && c->reference.exr[0]) {
+        st = exr_reference(r, c->reference.exr, &ref);
+    }
+    uint32_t w = c->width, h = c->height;
+    if (st == FN_OK && ref && w == 0) {
+        w = hn_image_width(ref->image);
+        h = hn_image_height(ref->image);
+    }
+    if (st == FN_OK) st = make_camera(ctx, scene, w, h, &cam);
+    if (st == FN_OK && ref && (hn_image_width(ref->image) != cam.width || hn_image_height(ref->image) != cam.height)) {
+        st = fn_fail(ctx, FN_ERROR_INPUT, "%s: case '%s': the reference %s is %ux%u but the case renders %ux%u",
+                     r->suite->path, c->name, c->reference.exr, hn_image_width(ref->image),
+                     hn_image_height(ref->image), cam.width, cam.height);
+    }
+    if (st == FN_OK && !ref && c->reference.spp > 0) {
+        st = rendered_reference(r, c, scene, accel, &cam, &ref);
+    }
+    if (st == FN_OK) st = hn_mkdir_p(ctx, dir);
+
+    /* Convergence: disjoint sample ranges [first, first + spp). */
+    uint32_t steps_spp[HN_MAX_STEPS];
+    double steps_err[HN_MAX_STEPS], steps_excess[HN_MAX_STEPS];
+    size_t nsteps = 0;
+    uint64_t first = 0;
+    fn_render_stats last = {0};
+    hn_errors fin = {.rmse = NAN, .relmse = NAN, .smape = NAN, .psnr = NAN, .z_accepted = NAN, .z_alpha = NAN,
+                     .rmse_excess = NAN, .mean_rel_var = NAN};
+    double render_total = 0.0;
+    uint64_t nonfinite = 0;
+    for (uint32_t spp = 1; st == FN_OK && spp <= c->spp_max; spp *= 2) {
+        fn_film_release(film);
+        film = NULL;
+        hn_image_release(final_img);
+        final_img = NULL;
+        fn_render_stats rs;
+        st = render_film(ctx, scene, accel, integ, &cam, spp, first, c->seed, r->threads, &film, &rs);
+        if (st == FN_OK) st = hn_image_from_film(ctx, film, &final_img);
+        hn_errors e = fin;
+        if (st == FN_OK && ref) {
+            st = hn_compare(ctx, final_img, ref->image, &e);
+        } else if (st == FN_OK) {
+            e.mean_rel_var = hn_mean_relative_variance(final_img);
+        }
+        if (st != FN_OK) {
+            break;
+        }
+        json_array_append_new(j_spp, json_integer(spp));
+        json_array_append_new(j_first, json_integer((json_int_t)first));
+        json_array_append_new(j_secs, json_real(rs.seconds));
+        json_array_append_new(j_rmse, num_or_null(e.rmse));
+        json_array_append_new(j_relmse, num_or_null(e.relmse));
+        json_array_append_new(j_excess, num_or_null(e.rmse_excess));
+        json_array_append_new(j_relvar, num_or_null(e.mean_rel_var));
+        steps_spp[nsteps] = spp;
+        steps_err[nsteps] = e.rmse;
+        steps_excess[nsteps] = e.rmse_excess;
+        ++nsteps;
+        first += spp;
+        render_total += rs.seconds;
+        nonfinite += rs.nonfinite;
+        last = rs;
+        fin = e;
+    }
+    json_object_set_new(conv, "spp", j_spp);
+    json_object_set_new(conv, "first_sample", j_first);
+    json_object_set_new(conv, "seconds", j_secs);
+    json_object_set_new(conv, "rmse", j_rmse);
+    json_object_set_new(conv, "relmse", j_relmse);
+    json_object_set_new(conv, "rmse_excess", j_excess);
+    json_object_set_new(conv, "mean_rel_variance", j_relvar);
+
+    hn_fit fit = {NAN, NAN, NAN, 0}, fit_raw = {NAN, NAN, NAN, 0};
+    if (st == FN_OK && ref) {
+        hn_fit_convergence(steps_spp, steps_excess, nsteps, &fit);
+        hn_fit_convergence(steps_spp, steps_err, nsteps, &fit_raw);
+    }
+    json_object_set_new(conv, "fit", json_pack("{s:o, s:o, s:o, s:i, s:s}", "slope", num_or_null(fit.slope),
+                                               "slope_se", num_or_null(fit.slope_se), "intercept",
+                                               num_or_null(fit.intercept), "n", (int)fit.n, "of", "rmse_excess"));
+    json_object_set_new(conv, "fit_raw", json_pack("{s:o, s:o, s:o, s:i, s:s}", "slope", num_or_null(fit_raw.slope),
+                                                   "slope_se", num_or_null(fit_raw.slope_se), "intercept",
+                                                   num_or_null(fit_raw.intercept), "n", (int)fit_raw.n, "of", "rmse"));
+
+    /* Images of the last step. */
+    json_t *images = json_object();
+    char path[2 * HN_PATH_MAX], rel[128];
+#define CASE_IMAGE(key, file, call)                                                                 \
+    if (st == FN_OK) {                                                                              \
+        snprintf(path, sizeof path, "%s/%s", dir, file);                                            \
+        snprintf(rel, sizeof rel, "%s/%s", dir_rel, file);                                          \
+        st = call;                                                                                  \
+        if (st == FN_OK) json_object_set_new(images, key, json_string(rel));                        \
+    }
+    CASE_IMAGE("render", "render.png", fn_film_write_png(ctx, film, path));
+    CASE_IMAGE("render_exr", "render.exr", fn_film_write_exr(ctx, film, path, NULL, 0));
+    CASE_IMAGE("variance", "variance.png", hn_write_variance_png(ctx, final_img, path));
+    if (ref) {
+        CASE_IMAGE("reference", "reference.png", hn_write_png(ctx, ref->image, path));
+        CASE_IMAGE("diff", "diff.png", hn_write_diff_png(ctx, final_img, ref->image, path));
+        CASE_IMAGE("zmap", "zmap.png", hn_write_zmap_png(ctx, final_img, ref->image, path));
+    }
+#undef CASE_IMAGE
+
+    /* Thread scaling: the same samples at one thread and at all. */
+    json_t *scaling = json_null();
+    if (st == FN_OK && c->scaling_spp > 0) {
+        fn_film *f1 = NULL, *fa = NULL;
+        fn_render_stats r1, ra;
+        st = render_film(ctx, scene, accel, integ, &cam, c->scaling_spp, 0, c->seed, 1, &f1, &r1);
+        if (st == FN_OK) st = render_film(ctx, scene, accel, integ, &cam, c->scaling_spp, 0, c->seed, r->threads, &fa, &ra);
+        if (st == FN_OK) {
+            scaling = json_pack("{s:i, s:i, s:f, s:f, s:o}", "spp", (int)c->scaling_spp, "threads", r->threads,
+                                "seconds_1", r1.seconds, "seconds_all", ra.seconds, "speedup",
+                                num_or_null(ra.seconds > 0.0 ? r1.seconds / ra.seconds : NAN));
+        }
+        fn_film_release(f1);
+        fn_film_release(fa);
+    }
+
+    if (st == FN_OK) {
+        const hn_thresholds *t = &c->thresholds;
+        if (nonfinite > 0) add_failure(failures, "%.0f non-finite samples%.0s", (double)nonfinite, 0.0);
+        if (ref) {
+            if (isfinite(t->z_accept_min) && !(fin.z_accepted >= t->z_accept_min)) {
+                add_failure(failures, "z-test accepts %.4f of pixel-channels, below %.4f", fin.z_accepted, t->z_accept_min);
+            }
+            if (isfinite(t->relmse_max) && !(fin.relmse <= t->relmse_max)) {
+                add_failure(failures, "final relMSE %.3g above %.3g", fin.relmse, t->relmse_max);
+            }
+            if (isfinite(t->slope_min) && !(fit.slope >= t->slope_min && fit.slope <= t->slope_max)) {
+                char buf[256];
+                snprintf(buf, sizeof buf, "convergence slope %.3f +- %.3f outside [%.2f, %.2f]", fit.slope,
+                         fit.slope_se, t->slope_min, t->slope_max);
+                json_array_append_new(failures, json_string(buf));
+            }
+        }
+        double samples = (double)last.samples;
+        double eff = fin.mean_rel_var > 0.0 && last.seconds > 0.0 ? 1.0 / (fin.mean_rel_var * last.seconds) : NAN;
+        json_object_set_new(res, "timing",
+                            json_pack("{s:f, s:f, s:f, s:f, s:f, s:o, s:o, s:I, s:I}", "load_s", load_s, "build_s",
+                                      as.build_seconds, "build_wall_s", build_wall, "render_s", last.seconds,
+                                      "render_s_total", render_total, "samples_per_s",
+                                      num_or_null(last.seconds > 0 ? samples / last.seconds : NAN), "mrays_per_s",
+                                      num_or_null(last.seconds > 0 ? (double)last.rays / last.seconds * 1e-6 : NAN),
+                                      "rays", (json_int_t)last.rays, "samples", (json_int_t)last.samples));
+        json_object_set_new(res, "final",
+                            json_pack("{s:o, s:o, s:o, s:o, s:o, s:o, s:o, s:o, s:o, s:I}", "rmse",
+                                      num_or_null(fin.rmse), "relmse", num_or_null(fin.relmse), "rmse_excess",
+                                      num_or_null(fin.rmse_excess), "smape", num_or_null(fin.smape), "psnr",
+                                      num_or_null(fin.psnr), "z_accepted", num_or_null(fin.z_accepted), "z_alpha",
+                                      num_or_null(fin.z_alpha), "mean_rel_variance", num_or_null(fin.mean_rel_var),
+                                      "efficiency", num_or_null(eff), "nonfinite", (json_int_t)nonfinite));
+        json_object_set_new(res, "accel_stats",
+                            json_pack("{s:I, s:I, s:I, s:i, s:f, s:I}", "memory_bytes", (json_int_t)as.memory_bytes,
+                                      "nodes", (json_int_t)as.nodes, "leaves", (json_int_t)as.leaves, "depth",
+                                      (int)as.depth, "sah_cost", as.sah_cost, "triangles",
+                                      (json_int_t)fn_prims_count(fn_scene_prims(scene))));
+    }
+    json_t *ref_json = json_null();
+    if (c->reference.exr[0]) {
+        ref_json = json_pack("{s:s, s:s}", "kind", "exr", "path", c->reference.exr);
+    } else if (ref) {
+        ref_json = json_pack("{s:s, s:s, s:s, s:i, s:I}", "kind", "furnace", "path", ref->file, "integrator",
+                             c->reference.integrator, "spp", (int)c->reference.spp, "seed",
+                             (json_int_t)c->reference.seed);
+    }
+    const hn_thresholds *t = &c->thresholds;
+    json_object_set_new(res, "thresholds", json_pack("{s:o, s:o, s:o, s:o}", "slope_min", num_or_null(t->slope_min),
+                                                     "slope_max", num_or_null(t->slope_max), "relmse_max",
+                                                     num_or_null(t->relmse_max), "z_accept_min",
+                                                     num_or_null(t->z_accept_min)));
+    json_object_set_new(res, "name", json_string(c->name));
+    json_object_set_new(res, "scene", json_string(c->scene));
+    json_object_set_new(res, "scene_label", json_string(c->scene_label));
+    json_object_set_new(res, "integrator", json_string(c->integrator));
+    json_object_set_new(res, "accel", json_string(c->accel));
+    json_object_set_new(res, "width", json_integer(st == FN_OK ? cam.width : 0));
+    json_object_set_new(res, "height", json_integer(st == FN_OK ? cam.height : 0));
+    json_object_set_new(res, "seed", json_integer((json_int_t)c->seed));
+    json_object_set_new(res, "max_depth", json_integer(max_depth));
+    json_object_set_new(res, "fault", json_string(fn_fault_name(c->fault)));
+    json_object_set_new(res, "reference", ref_json);
+    json_object_set_new(res, "convergence", conv);
+    json_object_set_new(res, "images", images);
+    json_object_set_new(res, "scaling", scaling);
+    json_object_set_new(res, "passed", json_boolean(json_array_size(failures) == 0));
+    json_object_set_new(res, "failures", failures);
+
+    hn_image_release(final_img);
+    fn_film_release(film);
+    fn_integrator_release(integ);
+    fn_accel_release(accel);
+    fn_scene_release(scene);
+    if (st != FN_OK) {
+        json_decref(res);
+        return st;
+    }
+    *out = res;
+    return FN_OK;
+}
+
+static fn_status run_bench(runner *r, json_t *results)
+{
+    const hn_bench *b = &r->suite->bench;
+    fn_bench_config cfg = {(const char *const *)b->scenes, b->nscenes, (const char *const *)b->accels, b->naccels,
+                           b->triangles, b->ntriangles, b->rays, 1, 5, 3, 20000, 1, false};
+    fn_bench_report *rep = NULL;
+    fn_status st = fn_bench_run(r->ctx, &cfg, &rep);
+    char path[HN_PATH_MAX + 32];
+    snprintf(path, sizeof path, "%s/bench.json", r->opt->out_dir);
+    if (st == FN_OK) st = fn_bench_write_json(r->ctx, rep, path);
+    if (st == FN_OK) {
+        json_object_set_new(results, "bench", json_pack("{s:s, s:b}", "file", "bench.json", "valid",
+                                                        fn_bench_all_valid(rep)));
+    }
+    fn_bench_report_release(rep);
+    return st;
+}
+
+static double case_cost(const hn_case *c)
+{
+    double px = c->width ? (double)c->width * c->height : 256.0 * 256.0;
+    return px * (2.0 * c->spp_max - 1.0 + 2.0 * c->scaling_spp);
+}
+
+fn_status fn_suite_run(fn_context *ctx, const char *suite_path, const fn_suite_options *opt, bool *all_passed)
+{
+    *all_passed = false;
+    hn_suite *suite = NULL;
+    fn_status st = hn_suite_load(ctx, suite_path, &suite);
+    if (st == FN_OK) st = hn_mkdir_p(ctx, opt->out_dir);
+    if (st != FN_OK) {
+        hn_suite_release(suite);
+        return st;
+    }
+    runner r = {ctx, suite, opt, opt->threads > 0 ? opt->threads : omp_get_max_threads(), NULL, 0};
+    char started[32];
+    hn_utc_now(started, sizeof started);
+    const char *run_id = strrchr(opt->out_dir, '/');
+    run_id = run_id && run_id[1] ? run_id + 1 : opt->out_dir;
+    json_t *results = json_object();
+    json_t *cases = json_array();
+    json_object_set_new(results, "schema", json_integer(1));
+    json_object_set_new(results, "run_id", json_string(run_id));
+    json_object_set_new(results, "suite", json_string(suite->name));
+    json_object_set_new(results, "suite_file", json_string(suite_path));
+    json_object_set_new(results, "description", json_string(suite->description));
+    json_object_set_new(results, "started", json_string(started));
+    json_object_set_new(results, "provenance", hn_provenance(r.threads));
+    json_object_set_new(results, "bench", json_null());
+
+    double total_cost = 0.0, done_cost = 0.0;
+    for (size_t i = 0; i < suite->ncases; ++i) total_cost += case_cost(&suite->cases[i]);
+    double t_start = hn_now_seconds();
+    bool passed = true;
+    for (size_t i = 0; st == FN_OK && i < suite->ncases; ++i) {
+        const hn_case *c = &suite->cases[i];
+        if (opt->progress) {
+            double el = hn_now_seconds() - t_start;
+            if (done_cost > 0.0) {
+                fprintf(stderr, "[case %zu of %zu] %s  (elapsed %.0f s, about %.0f s left)\n", i + 1, suite->ncases,
+                        c->name, el, el * (total_cost - done_cost) / done_cost);
+            } else {
+                fprintf(stderr, "[case %zu of %zu] %s\n", i + 1, suite->ncases, c->name);
+            }
+        }
+        json_t *res = NULL;
+        st = run_case(&r, c, i, &res);
+        if (st != FN_OK) {
+            /* Say which case, keeping the library's message. */
+            char msg[2048];
+            snprintf(msg, sizeof msg, "%s", fn_context_error(ctx));
+            st = fn_fail(ctx, st, "case '%s': %s", c->name, msg);
+            break;
+        }
+        passed = passed && json_is_true(json_object_get(res, "passed"));
+        json_array_append_new(cases, res);
+        done_cost += case_cost(c);
+    }
+    json_object_set_new(results, "cases", cases);
+    if (st == FN_OK && suite->bench.enabled) {
+        if (opt->progress) fprintf(stderr, "[bench] accelerator benchmark\n");
+        st = run_bench(&r, results);
+        passed = passed && st == FN_OK && json_is_true(json_object_get(json_object_get(results, "bench"), "valid"));
+    }
+    double wall = hn_now_seconds() - t_start;
+    json_object_set_new(results, "wall_seconds", json_real(wall));
+    json_object_set_new(results, "passed", json_boolean(passed));
+    char path[HN_PATH_MAX + 32];
+    snprintf(path, sizeof path, "%s/results.json", opt->out_dir);
+    if (st == FN_OK) st = hn_write_json(ctx, path, results);
+    if (st == FN_OK && opt->history_path) st = hn_history_record(ctx, opt->history_path, results);
+    if (st == FN_OK) st = fn_report_write(ctx, opt->out_dir, opt->history_path);
+    if (st == FN_OK) *all_passed = passed;
+    if (st == FN_OK && opt->progress) {
+        fprintf(stderr, "%s: %zu cases in %.1f s: %s\n", suite->name, suite->ncases, wall, passed ? "passed" : "FAILED");
+    }
+    for (size_t i = 0; i < r.nrefs; ++i) hn_image_release(r.refs[i].image);
+    free(r.refs);
+    json_decref(results);
+    hn_suite_release(suite);
+    return st;
+}
