@@ -43,3 +43,20 @@ set_tests_properties(cli_bench PROPERTIES LABELS cli)
 add_test(NAME cli_trace COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_trace.sh
          $<TARGET_FILE:furnace> ${CMAKE_CURRENT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/cli_trace)
 set_tests_properties(cli_trace PROPERTIES LABELS cli)
+
+# The harness: suite runs, reports, history; the report in a headless browser; the CI gate.
+furnace_unit_test(test_harness)
+target_link_libraries(test_harness PRIVATE furnace_harness)
+target_include_directories(test_harness PRIVATE ${PROJECT_SOURCE_DIR}/harness/src)
+add_test(NAME cli_suite COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_suite.sh
+         $<TARGET_FILE:furnace> ${CMAKE_CURRENT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/cli_suite)
+set_tests_properties(cli_suite PROPERTIES LABELS harness FIXTURES_SETUP harness_run)
+add_test(NAME report_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_report_browser.sh
+         ${CMAKE_CURRENT_BINARY_DIR}/cli_suite/run1 ${CMAKE_CURRENT_BINARY_DIR}/report_browser)
+set_tests_properties(report_browser PROPERTIES LABELS harness FIXTURES_REQUIRED harness_run)
+# The CI suite is the gate; in the sanitizer build it would take minutes, and cli_suite covers the same code there.
+if(NOT FURNACE_SANITIZE)
+  add_test(NAME harness_gate COMMAND $<TARGET_FILE:furnace> suite ${PROJECT_SOURCE_DIR}/harness/suites/ci.json
+           --out ${CMAKE_CURRENT_BINARY_DIR}/harness_gate/run --history ${CMAKE_CURRENT_BINARY_DIR}/harness_gate/history.sqlite)
+  set_tests_properties(harness_gate PROPERTIES LABELS "gate;harness" TIMEOUT 600)
+endif()

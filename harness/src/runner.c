@@ -468,7 +468,23 @@ fn_status fn_suite_run(fn_context *ctx, const char *suite_path, const fn_suite_o
             st = fn_fail(ctx, st, "case '%s': %s", c->name, msg);
             break;
         }
-        passed = passed && json_is_true(json_object_get(res, "passed"));
+        bool ok = json_is_true(json_object_get(res, "passed"));
+        passed = passed && ok;
+        if (opt->progress) {
+            const json_t *conv = json_object_get(res, "convergence");
+            fprintf(stderr, "  %s: RMSE %.4g, slope %.3f +- %.3f, z accepted %.5f, render %.2f s",
+                    ok ? "pass" : "FAIL", json_number_value(json_object_get(json_object_get(res, "final"), "rmse")),
+                    json_number_value(json_object_get(json_object_get(conv, "fit"), "slope")),
+                    json_number_value(json_object_get(json_object_get(conv, "fit"), "slope_se")),
+                    json_number_value(json_object_get(json_object_get(res, "final"), "z_accepted")),
+                    json_number_value(json_object_get(json_object_get(res, "timing"), "render_s")));
+            size_t k;
+            json_t *f;
+            json_array_foreach(json_object_get(res, "failures"), k, f) {
+                fprintf(stderr, "%s%s", k ? "; " : ": ", json_string_value(f));
+            }
+            fputc('\n', stderr);
+        }
         json_array_append_new(cases, res);
         done_cost += case_cost(c);
     }

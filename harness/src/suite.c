@@ -49,8 +49,9 @@ static json_t *lookup(json_t *c, json_t *defaults, const char *key, const char *
         *where = "case";
         return v;
     }
-    *where = "defaults";
-    return defaults ? json_object_get(defaults, key) : NULL;
+    v = defaults ? json_object_get(defaults, key) : NULL;
+    *where = v ? "defaults" : "case"; /* a missing field is the case's to give */
+    return v;
 }
 
 static void field_name(char *buf, size_t cap, size_t index, const char *where, const char *key)

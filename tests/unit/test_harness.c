@@ -1,0 +1,219 @@
+/* The harness's statistics: least-squares fits with their standard errors, the convergence fit on
+ * simulated Monte Carlo errors (unbiased and biased), median and MAD, and the suite parser's
+ * expansion of cases and defaults. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fn_rng.h"
+#include "harness.h"
+
+#define assert_close(a, b, eps)                                                                    \
+    do {                                                                                           \
+        double a_ = (a), b_ = (b);                                                                 \
+        if (!(fabs(a_ - b_) <= (eps))) {                                                           \
+            fail_msg("%s = %.17g, expected %.17g", #a, a_, b_);                                   \
+        }                                                                                          \
+    } while (0)
+
+static void test_fit_exact_line(void **state)
+{
+    (void)state;
+    double x[] = {0, 1, 2, 3, 4}, y[5];
+    for (int i = 0; i < 5; ++i) y[i] = 2.0 - 0.5 * x[i];
+    hn_fit f;
+    assert_true(hn_fit_line(x, y, 5, &f));
+    assert_close(f.slope, -0.5, 1e-12);
+    assert_close(f.intercept, 2.0, 1e-12);
+    assert_close(f.slope_se, 0.0, 1e-12);
+}
+
+/* Worked by hand: x = 0..3, y = 1, 3, 2, 5: slope 1.1, intercept 1.1, residuals -0.1, 0.8, -1.3, 0.6,
+ * SS = 2.7, se = sqrt(2.7 / 2 / 5) = 0.5196. */
+static void test_fit_standard_error(void **state)
+{
+    (void)state;
+    double x[] = {0, 1, 2, 3}, y[] = {1, 3, 2, 5};
+    hn_fit f;
+    assert_true(hn_fit_line(x, y, 4, &f));
+    assert_close(f.slope, 1.1, 1e-12);
+    assert_close(f.intercept, 1.1, 1e-12);
+    assert_close(f.slope_se, sqrt(0.27), 1e-12);
+}
+
+static void test_fit_degenerate(void **state)
+{
+    (void)state;
+    double x[] = {1, 1, 1}, y[] = {1, 2, 3};
+    hn_fit f;
+    assert_false(hn_fit_line(x, y, 3, &f));
+    assert_false(hn_fit_line(x, y, 1, &f));
+    assert_true(isnan(f.slope));
+}
+
+/* Simulated convergence: 2000 "pixels", each the mean of spp exponential(1) samples (skewed, like
+ * path tracing), independent between steps; RMSE against the true mean 1 at spp = 1..512. The
+ * unbiased estimator must give slope -1/2 within 3 standard errors (and within 0.05); with a bias
+ * of 0.2 (a fifth of the standard deviation) added the error plateaus and the slope rises above -0.35. Seeds fixed; injected bugs that
+ * this catches: fitting log spp on log error (slope -2), or taking log10 of one axis only. */
+static double simulated_rmse(fn_rng *rng, uint32_t spp, double bias)
+{
+    double sum = 0.0;
+    for (int p = 0; p < 2000; ++p) {
+        double m = 0.0;
+        for (uint32_t s = 0; s < spp; ++s) m += -log(1.0 - fn_rng_double(rng));
+        double d = m / spp + bias - 1.0;
+        sum += d * d;
+    }
+    return sqrt(sum / 2000.0);
+}
+
+static void test_fit_convergence_simulated(void **state)
+{
+    (void)state;
+    fn_rng rng = fn_rng_seeded(42, 0);
+    uint32_t spp[10];
+    double e[10], eb[10];
+    for (int i = 0; i < 10; ++i) {
+        spp[i] = 1u << i;
+        e[i] = simulated_rmse(&rng, spp[i], 0.0);
+        eb[i] = simulated_rmse(&rng, spp[i], 0.2);
+    }
+    hn_fit f, fb;
+    assert_true(hn_fit_convergence(spp, e, 10, &f));
+    assert_true(fabs(f.slope + 0.5) <= 3.0 * f.slope_se);
+    assert_true(fabs(f.slope + 0.5) < 0.05);
+    assert_true(f.slope_se > 0.0 && f.slope_se < 0.05);
+    assert_true(hn_fit_convergence(spp, eb, 10, &fb));
+    assert_true(fb.slope > -0.35);
+}
+
+static void test_fit_convergence_skips_nonpositive(void **state)
+{
+    (void)state;
+    uint32_t spp[] = {1, 2, 4, 8};
+    double e[] = {1.0, 0.0, 0.5, NAN};
+    hn_fit f;
+    assert_true(hn_fit_convergence(spp, e, 4, &f));
+    assert_int_equal(f.n, 2);
+    assert_close(f.slope, -0.5, 1e-12);
+}
+
+static void test_median_mad(void **state)
+{
+    (void)state;
+    double v[] = {5, 1, 3, 100, 2};
+    double med, sigma;
+    hn_median_mad(v, 5, &med, &sigma);
+    assert_close(med, 3.0, 0);
+    /* |v - 3| = 2, 2, 0, 97, 1 -> median 2 */
+    assert_close(sigma, 1.4826 * 2.0, 1e-12);
+    double w[] = {4, 1, 2, 3};
+    hn_median_mad(w, 4, &med, &sigma);
+    assert_close(med, 2.5, 0);
+    assert_close(sigma, 1.4826 * 1.0, 1e-12);
+}
+
+static const char *write_suite(const char *name, const char *text)
+{
+    static char path[1024];
+    snprintf(path, sizeof path, "%s/%s", FN_TEST_TMP_DIR, name);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+    return path;
+}
+
+static void test_suite_expansion(void **state)
+{
+    (void)state;
+    const char *path = write_suite("suite_expand.json",
+                                   "{\"format\": 1, \"name\": \"t\", \"defaults\": {\"spp\": 32, \"seed\": 7,"
+                                   " \"thresholds\": {\"slope\": [-0.7, -0.3], \"relmse_max\": 0.1}},"
+                                   " \"cases\": [{\"scene\": \"scenes/a.json\", \"integrators\": [\"path\", \"x\"],"
+                                   " \"accels\": [\"bvh\", \"grid\", \"embree\"], \"thresholds\": {\"relmse_max\": null}},"
+                                   " {\"scene\": \"/abs/b.json\", \"integrators\": \"path\", \"accels\": \"bvh\","
+                                   " \"spp\": 4, \"reference\": {\"spp\": 100}, \"size\": [8, 6]}]}");
+    fn_context *ctx = fn_context_create();
+    hn_suite *s = NULL;
+    assert_int_equal(hn_suite_load(ctx, path, &s), FN_OK);
+    assert_int_equal(s->ncases, 7);
+    assert_string_equal(s->cases[0].name, "a/path/bvh");
+    assert_string_equal(s->cases[5].name, "a/x/embree");
+    assert_int_equal(s->cases[0].spp_max, 32);
+    assert_int_equal(s->cases[0].seed, 7);
+    assert_close(s->cases[0].thresholds.slope_min, -0.7, 0);
+    assert_true(isnan(s->cases[0].thresholds.relmse_max));
+    /* Relative to the suite file's folder; absolute paths stay. */
+    char want[1024];
+    snprintf(want, sizeof want, "%s/scenes/a.json", FN_TEST_TMP_DIR);
+    assert_string_equal(s->cases[0].scene, want);
+    assert_string_equal(s->cases[6].scene, "/abs/b.json");
+    assert_int_equal(s->cases[6].spp_max, 4);
+    assert_int_equal(s->cases[6].width, 8);
+    assert_int_equal(s->cases[6].height, 6);
+    assert_int_equal(s->cases[6].reference.spp, 100);
+    assert_string_equal(s->cases[6].reference.integrator, "path");
+    assert_close(s->cases[6].thresholds.relmse_max, 0.1, 0);
+    assert_false(s->bench.enabled);
+    hn_suite_release(s);
+    fn_context_release(ctx);
+}
+
+static void test_suite_errors(void **state)
+{
+    (void)state;
+    static const char *const bad[][2] = {
+        {"{\"format\": 1, \"name\": \"t\", \"cases\": [{\"scene\": \"a\", \"integrators\": [], \"accels\": \"bvh\"}]}",
+         "cases[0].integrators: expected a name or a non-empty list"},
+        {"{\"format\": 1, \"name\": \"t\", \"cases\": [{\"scene\": \"a\", \"integrators\": \"p\", \"accels\": \"bvh\","
+         " \"size\": [0, 4]}]}",
+         "cases[0].size: expected an integer in [1, 16384]"},
+        {"{\"format\": 1, \"name\": \"t\", \"defaults\": {\"spp\": 3}, \"cases\": [{\"scene\": \"a\","
+         " \"integrators\": \"p\", \"accels\": \"bvh\"}]}",
+         "defaults.spp: expected a power of two"},
+        {"{\"format\": 1, \"name\": \"t\", \"cases\": [{\"scene\": \"a\", \"integrators\": \"p\", \"accels\": \"bvh\","
+         " \"thresholds\": {\"z_accept_min\": 2}}]}",
+         "cases[0].thresholds.z_accept_min: expected a fraction"},
+        {"{\"format\": 1, \"name\": \"t\", \"cases\": [{\"scene\": \"a\", \"integrators\": \"p\", \"accels\": \"bvh\"}],"
+         " \"bench\": {\"scenes\": [\"sphere\"], \"accels\": [\"bvh\"], \"triangles\": []}}",
+         "bench.triangles: expected a non-empty list"},
+        {"{\"format\": 1, \"name\": \"t\", \"cases\": [{\"scene\": \"a\", \"integrators\": \"p\", \"accels\": \"bvh\","
+         " \"reference\": {\"seed\": 1}}]}",
+         "cases[0].reference.spp: missing"},
+    };
+    fn_context *ctx = fn_context_create();
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; ++i) {
+        const char *path = write_suite("suite_bad.json", bad[i][0]);
+        hn_suite *s = (hn_suite *)1;
+        assert_int_equal(hn_suite_load(ctx, path, &s), FN_ERROR_INPUT);
+        assert_null(s);
+        if (!strstr(fn_context_error(ctx), bad[i][1]) || !strstr(fn_context_error(ctx), "suite_bad.json")) {
+            fail_msg("case %zu: message '%s' lacks '%s'", i, fn_context_error(ctx), bad[i][1]);
+        }
+    }
+    fn_context_release(ctx);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_fit_exact_line),
+        cmocka_unit_test(test_fit_standard_error),
+        cmocka_unit_test(test_fit_degenerate),
+        cmocka_unit_test(test_fit_convergence_simulated),
+        cmocka_unit_test(test_fit_convergence_skips_nonpositive),
+        cmocka_unit_test(test_median_mad),
+        cmocka_unit_test(test_suite_expansion),
+        cmocka_unit_test(test_suite_errors),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
