@@ -539,7 +539,7 @@ static void test_parameters(void **state)
     d.roughness = 0.5f;
     assert_int_equal(fn_material_create(ctx, &d, &m), FN_OK);
     /* the tint scales every channel of f and of the weight */
-    fn_shading sh = {{0, 0, 0}, {0, 0, 1}};
+    fn_shading sh = {.p = {0, 0, 0}, .n = {0, 0, 1}};
     fn_vec3 wo = fn_normalize(fn_v3(0.3f, 0.1f, 0.9f)), wi = fn_normalize(fn_v3(-0.2f, -0.1f, 0.8f));
     fn_rgb f = fn_material_eval(m, &sh, wo, wi);
     assert_float_equal(f.g, 0.5f * f.r, 1e-6f * f.r);
@@ -707,23 +707,23 @@ static void test_injected_bugs_are_caught(void **state)
     (void)state;
     const fn_bsdf_model *cd = &fn_model_conductor, *dl = &fn_model_rough_dielectric;
     const bug bugs[] = {
-        {"conductor-pdf-x2", {"conductor", cd->eval, pdf_twice_conductor, cd->sample, false, cd->validate}, false},
+        {"conductor-pdf-x2", {"conductor", cd->eval, pdf_twice_conductor, cd->sample, false, cd->validate, false}, false},
         {"dielectric-pdf-x2",
-         {"rough-dielectric", dl->eval, pdf_twice_dielectric, dl->sample, false, dl->validate},
+         {"rough-dielectric", dl->eval, pdf_twice_dielectric, dl->sample, false, dl->validate, true},
          false},
-        {"conductor-sample-D", {"conductor", cd->eval, cd->pdf, sample_d_conductor, false, cd->validate}, false},
+        {"conductor-sample-D", {"conductor", cd->eval, cd->pdf, sample_d_conductor, false, cd->validate, false}, false},
         {"dielectric-sample-D",
-         {"rough-dielectric", dl->eval, dl->pdf, sample_d_dielectric, false, dl->validate},
+         {"rough-dielectric", dl->eval, dl->pdf, sample_d_dielectric, false, dl->validate, true},
          false},
         {"conductor-pdf-swapped",
-         {"conductor", cd->eval, pdf_swapped_conductor, cd->sample, false, cd->validate},
+         {"conductor", cd->eval, pdf_swapped_conductor, cd->sample, false, cd->validate, false},
          false},
         {"dielectric-pdf-swapped",
-         {"rough-dielectric", dl->eval, pdf_swapped_dielectric, dl->sample, false, dl->validate},
+         {"rough-dielectric", dl->eval, pdf_swapped_dielectric, dl->sample, false, dl->validate, true},
          false},
-        {"conductor-eval-no-G", {"conductor", eval_no_g_conductor, cd->pdf, cd->sample, false, cd->validate}, true},
+        {"conductor-eval-no-G", {"conductor", eval_no_g_conductor, cd->pdf, cd->sample, false, cd->validate, false}, true},
         {"dielectric-eval-no-G",
-         {"rough-dielectric", eval_no_g_dielectric, dl->pdf, dl->sample, false, dl->validate},
+         {"rough-dielectric", eval_no_g_dielectric, dl->pdf, dl->sample, false, dl->validate, true},
          true},
     };
     /* at 60 degrees, where visible and plain normals differ (at normal incidence they coincide) */

@@ -18,6 +18,7 @@ fn_status fn_scene_create(fn_context *ctx, fn_scene **out)
     s->settings.spp = 16;
     s->settings.max_depth = 64;
     s->settings.seed = 0;
+    s->environment = UINT32_MAX;
     strcpy(s->settings.integrator, "path");
     strcpy(s->settings.accelerator, "bvh");
     *out = s;
@@ -33,12 +34,20 @@ void fn_scene_release(fn_scene *s)
         fn_material_release(s->materials[i]);
     }
     free(s->materials);
+    for (uint32_t i = 0; i < s->ntextures; ++i) {
+        fn_texture_release(s->textures[i]);
+    }
+    free(s->textures);
+    free(s->triangle_uv);
     free(s->triangles);
     free(s->triangle_material);
     free(s->spheres);
     free(s->sphere_material);
-    free(s->emitters);
-    free(s->emitter_cdf);
+    free(s->declared_lights);
+    free(s->lights);
+    free(s->light_of_prim);
+    free(s->light_cdf);
+    free(s->light_pmf);
     free(s->path);
     free(s);
 }
@@ -87,6 +96,58 @@ fn_status fn_scene_add_triangle(fn_scene *s, const fn_triangle *tri, uint32_t ma
     s->triangle_material[s->ntriangles] = material;
     s->ntriangles++;
     return FN_OK;
+}
+
+fn_status fn_scene_add_texture(fn_scene *s, fn_texture *tex)
+{
+    if (!grow((void **)&s->textures, &s->cap_textures, s->ntextures, sizeof *s->textures)) {
+        fn_texture_release(tex);
+        return fn_fail(s->ctx, FN_ERROR_MEMORY, "out of memory adding a texture");
+    }
+    s->textures[s->ntextures++] = tex;
+    return FN_OK;
+}
+
+fn_status fn_scene_set_triangle_uv(fn_scene *s, uint32_t triangle, const float uv[6])
+{
+    if (triangle >= s->ntriangles) {
+        return fn_fail(s->ctx, FN_ERROR_INPUT, "texture coordinates for triangle %u of %u", triangle, s->ntriangles);
+    }
+    if (s->cap_triangle_uv < s->cap_triangles) {
+        float(*p)[6] = realloc(s->triangle_uv, (size_t)s->cap_triangles * sizeof *p);
+        if (!p) {
+            return fn_fail(s->ctx, FN_ERROR_MEMORY, "out of memory for texture coordinates");
+        }
+        /* triangles before this one keep their barycentric default, written out */
+        for (uint32_t i = s->cap_triangle_uv; i < s->cap_triangles; ++i) {
+            static const float barycentric[6] = {0, 0, 1, 0, 0, 1};
+            memcpy(p[i], barycentric, sizeof barycentric);
+        }
+        s->triangle_uv = p;
+        s->cap_triangle_uv = s->cap_triangles;
+    }
+    memcpy(s->triangle_uv[triangle], uv, sizeof s->triangle_uv[triangle]);
+    return FN_OK;
+}
+
+fn_shading fn_scene_shading(const fn_scene *s, const fn_hit *hit, const fn_surface_point *sp)
+{
+    fn_shading sh = {sp->p, sp->n, hit->u, hit->v};
+    if (hit->prim < s->ntriangles) {
+        if (s->triangle_uv && hit->prim < s->cap_triangle_uv) {
+            const float *uv = s->triangle_uv[hit->prim];
+            float b0 = 1.0f - hit->u - hit->v;
+            sh.u = b0 * uv[0] + hit->u * uv[2] + hit->v * uv[4];
+            sh.v = b0 * uv[1] + hit->u * uv[3] + hit->v * uv[5];
+        }
+    } else {
+        /* longitude and latitude of the normal, with +y up as the cameras' default */
+        fn_vec3 n = sp->n;
+        float phi = atan2f(n.z, n.x);
+        sh.u = (phi < 0.0f ? phi + 2.0f * FN_PI : phi) / (2.0f * FN_PI);
+        sh.v = 0.5f + asinf(fmaxf(-1.0f, fminf(1.0f, n.y))) / FN_PI;
+    }
+    return sh;
 }
 
 fn_status fn_scene_add_sphere(fn_scene *s, const fn_sphere *sp, uint32_t material)
@@ -144,6 +205,55 @@ static double prim_area(const fn_scene *s, uint32_t prim)
     return 4.0 * 3.14159265358979323846 * r * r;
 }
 
+static bool rgb_valid(fn_rgb c)
+{
+    return isfinite(c.r) && isfinite(c.g) && isfinite(c.b) && c.r >= 0.0f && c.g >= 0.0f && c.b >= 0.0f;
+}
+
+fn_status fn_scene_add_light(fn_scene *s, const fn_light_desc *l)
+{
+    switch (l->kind) {
+    case FN_LIGHT_POINT:
+    case FN_LIGHT_SPOT:
+        if (!fn_vec3_is_finite(l->position)) {
+            return fn_fail(s->ctx, FN_ERROR_INPUT, "light position is not finite");
+        }
+        if (!rgb_valid(l->intensity)) {
+            return fn_fail(s->ctx, FN_ERROR_INPUT, "light intensity must be finite and non-negative");
+        }
+        if (l->kind == FN_LIGHT_SPOT) {
+            if (!fn_vec3_is_finite(l->direction) || !(fn_length(l->direction) > 0.0f)) {
+                return fn_fail(s->ctx, FN_ERROR_INPUT, "spot light direction must be a finite non-zero vector");
+            }
+            if (!(l->spot_size > 0.0f && l->spot_size <= 180.0f)) {
+                return fn_fail(s->ctx, FN_ERROR_INPUT, "spot_size must be in (0, 180] degrees");
+            }
+            if (!(l->spot_blend >= 0.0f && l->spot_blend <= 1.0f)) {
+                return fn_fail(s->ctx, FN_ERROR_INPUT, "spot_blend must be in [0, 1]");
+            }
+        }
+        break;
+    case FN_LIGHT_ENVIRONMENT:
+        if (!rgb_valid(l->radiance)) {
+            return fn_fail(s->ctx, FN_ERROR_INPUT, "environment radiance must be finite and non-negative");
+        }
+        for (uint32_t i = 0; i < s->ndeclared_lights; ++i) {
+            if (s->declared_lights[i].kind == FN_LIGHT_ENVIRONMENT) {
+                return fn_fail(s->ctx, FN_ERROR_INPUT, "a scene has at most one environment");
+            }
+        }
+        break;
+    default:
+        return fn_fail(s->ctx, FN_ERROR_INPUT, "area lights come from emissive materials, not from lights");
+    }
+    if (!grow((void **)&s->declared_lights, &s->cap_declared_lights, s->ndeclared_lights,
+              sizeof *s->declared_lights)) {
+        return fn_fail(s->ctx, FN_ERROR_MEMORY, "out of memory adding a light");
+    }
+    s->declared_lights[s->ndeclared_lights++] = *l;
+    return FN_OK;
+}
+
 fn_status fn_scene_commit(fn_scene *s)
 {
     if (s->committed) {
@@ -154,31 +264,17 @@ fn_status fn_scene_commit(fn_scene *s)
     }
     s->prims = (fn_prims){s->triangles, s->ntriangles, s->spheres, s->nspheres};
     uint32_t n = fn_prims_count(&s->prims);
-    uint32_t count = 0;
+    double total = 0.0;
     for (uint32_t i = 0; i < n; ++i) {
-        count += fn_material_is_emissive(fn_scene_prim_material(s, i));
+        if (fn_material_is_emissive(fn_scene_prim_material(s, i))) {
+            s->nemitters++;
+            total += prim_area(s, i);
+        }
     }
-    if (count > 0) {
-        s->emitters = malloc(count * sizeof *s->emitters);
-        s->emitter_cdf = malloc(count * sizeof *s->emitter_cdf);
-        if (!s->emitters || !s->emitter_cdf) {
-            return fn_fail(s->ctx, FN_ERROR_MEMORY, "out of memory listing %u emitters", count);
-        }
-        double total = 0.0;
-        for (uint32_t i = 0, k = 0; i < n; ++i) {
-            if (fn_material_is_emissive(fn_scene_prim_material(s, i))) {
-                total += prim_area(s, i);
-                s->emitters[k] = i;
-                s->emitter_cdf[k] = total;
-                k++;
-            }
-        }
-        for (uint32_t k = 0; k < count; ++k) {
-            s->emitter_cdf[k] /= total;
-        }
-        s->emitter_cdf[count - 1] = 1.0;
-        s->nemitters = count;
-        s->emitter_area = (float)total;
+    s->emitter_area = (float)total;
+    fn_status st = fn_scene_build_lights(s);
+    if (st != FN_OK) {
+        return st;
     }
     s->committed = true;
     return FN_OK;
@@ -186,39 +282,3 @@ fn_status fn_scene_commit(fn_scene *s)
 
 uint32_t fn_scene_emitter_count(const fn_scene *s) { return s->nemitters; }
 float fn_scene_emitter_area(const fn_scene *s) { return s->emitter_area; }
-
-bool fn_scene_sample_emitter(const fn_scene *s, float u0, float u1, float u2, fn_light_sample *ls)
-{
-    if (s->nemitters == 0) {
-        return false;
-    }
-    /* First cdf entry >= u0; by area, so every point of every emitter has density 1 / total area. */
-    uint32_t lo = 0, hi = s->nemitters - 1;
-    while (lo < hi) {
-        uint32_t mid = lo + (hi - lo) / 2;
-        if (s->emitter_cdf[mid] < (double)u0) {
-            lo = mid + 1;
-        } else {
-            hi = mid;
-        }
-    }
-    uint32_t prim = s->emitters[lo];
-    if (prim < s->ntriangles) {
-        const fn_triangle *t = &s->triangles[prim];
-        float b1, b2;
-        fn_sample_uniform_triangle(u1, u2, &b1, &b2);
-        float b0 = 1.0f - b1 - b2;
-        fn_vec3 a = fn_scale(t->v0, b0), b = fn_scale(t->v1, b1), c = fn_scale(t->v2, b2);
-        ls->p = fn_add(fn_add(a, b), c);
-        ls->p_error = fn_scale(fn_add(fn_add(fn_vabs(a), fn_vabs(b)), fn_vabs(c)), fn_gamma(6));
-        ls->n = fn_triangle_normal(t);
-    } else {
-        const fn_sphere *sp = &s->spheres[prim - s->ntriangles];
-        ls->n = fn_sample_uniform_sphere(u1, u2);
-        ls->p = fn_add(sp->centre, fn_scale(ls->n, sp->radius));
-        ls->p_error = fn_scale(fn_add(fn_vabs(ls->p), fn_vabs(sp->centre)), fn_gamma(5));
-    }
-    ls->prim = prim;
-    ls->pdf_area = 1.0f / s->emitter_area;
-    return true;
-}
