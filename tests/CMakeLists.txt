@@ -31,6 +31,7 @@ furnace_unit_test(test_bsdf_specular)
 furnace_unit_test(test_bsdf_ggx)
 furnace_unit_test(test_analytic)
 furnace_unit_test(test_lights_textures)
+furnace_unit_test(test_path_variants)
 furnace_unit_test(test_compare)
 
 # Command-line behaviour: exit codes, messages, no partial output.
