@@ -66,18 +66,12 @@ static bool sphere_sample(const fn_light *light, const fn_scene *scene, fn_vec3 
     }
     ls->p = fn_add(s->centre, fn_scale(ls->n, s->radius));
     ls->p_error = fn_scale(fn_add(fn_vabs(ls->p), fn_vabs(s->centre)), fn_gamma(5));
-    fn_vec3 d = fn_sub(ls->p, ref);
-    float dist2 = fn_dot(d, d);
-    if (!(dist2 > 0.0f)) {
+    if (!fn_light_area_towards(light, scene, ref, ls)) {
         return false;
     }
-    ls->dist = sqrtf(dist2);
-    ls->wi = fn_scale(d, 1.0f / ls->dist);
     if (!(omc > 0.0f)) {
         ls->pdf = sphere_pdf(light, scene, ref, ls->p, ls->n, ls->wi);
     }
-    ls->li = fn_material_emitted(fn_scene_prim_material(scene, light->prim), ls->n, fn_neg(ls->wi));
-    ls->delta = false;
     return ls->pdf > 0.0f && isfinite(ls->pdf) && !fn_rgb_is_black(ls->li);
 }
 

@@ -31,16 +31,10 @@ static bool triangle_sample(const fn_light *light, const fn_scene *scene, fn_vec
     ls->p = fn_add(fn_add(a, b), c);
     ls->p_error = fn_scale(fn_add(fn_add(fn_vabs(a), fn_vabs(b)), fn_vabs(c)), fn_gamma(6));
     ls->n = fn_triangle_normal(t);
-    fn_vec3 d = fn_sub(ls->p, ref);
-    float dist2 = fn_dot(d, d);
-    if (!(dist2 > 0.0f)) {
+    if (!fn_light_area_towards(light, scene, ref, ls)) {
         return false;
     }
-    ls->dist = sqrtf(dist2);
-    ls->wi = fn_scale(d, 1.0f / ls->dist);
     ls->pdf = triangle_pdf(light, scene, ref, ls->p, ls->n, ls->wi);
-    ls->li = fn_material_emitted(fn_scene_prim_material(scene, light->prim), ls->n, fn_neg(ls->wi));
-    ls->delta = false;
     return ls->pdf > 0.0f && isfinite(ls->pdf) && !fn_rgb_is_black(ls->li);
 }
 

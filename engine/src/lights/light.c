@@ -82,6 +82,20 @@ fn_status fn_scene_build_lights(fn_scene *s)
     return FN_OK;
 }
 
+bool fn_light_area_towards(const fn_light *light, const fn_scene *s, fn_vec3 ref, fn_light_sample *ls)
+{
+    fn_vec3 d = fn_sub(ls->p, ref);
+    float dist2 = fn_dot(d, d);
+    if (!(dist2 > 0.0f)) {
+        return false;
+    }
+    ls->dist = sqrtf(dist2);
+    ls->wi = fn_scale(d, 1.0f / ls->dist);
+    ls->li = fn_material_emitted(fn_scene_prim_material(s, light->prim), ls->n, fn_neg(ls->wi));
+    ls->delta = false;
+    return true;
+}
+
 uint32_t fn_scene_light_count(const fn_scene *s) { return s->nlights; }
 
 fn_light_kind fn_scene_light_kind(const fn_scene *s, uint32_t light) { return s->lights[light].desc.kind; }

@@ -35,6 +35,10 @@ extern const fn_light_ops fn_light_area_sphere_ops;
 fn_rgb fn_light_point_intensity(const fn_light_desc *light, fn_vec3 w);
 fn_rgb fn_light_spot_intensity(const fn_light_desc *light, fn_vec3 w);
 
+/* Shared by the area lights once ls->p, p_error and n are set: the direction and distance from ref
+ * and the emitted radiance towards it. False when ref is the light point itself. */
+bool fn_light_area_towards(const fn_light *light, const fn_scene *scene, fn_vec3 ref, fn_light_sample *ls);
+
 /* Shared by point and spot lights: the sample towards a point light of the given intensity. */
 bool fn_light_sample_delta(const fn_light_desc *desc, fn_rgb (*intensity)(const fn_light_desc *, fn_vec3),
                            fn_vec3 ref, fn_light_sample *ls);
