@@ -10,6 +10,9 @@ packages=(
     libjansson-dev                        # JSON scenes
     libssl-dev                            # SHA-256 of scene files (libcrypto)
     libcmocka-dev                         # unit tests
+    libsqlite3-dev sqlite3                # the harness's results history (and a shell to query it)
+    gnuplot-nox                           # the harness's plots (SVG)
+    chromium                              # the test that opens a report in a headless browser
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -78,3 +78,22 @@ void hn_median_mad(double *v, size_t n, double *median, double *sigma)
     qsort(v, n, sizeof *v, cmp_double);
     *sigma = 1.4826 * median_sorted(v, n);
 }
+
+hn_trend hn_regression(const double *earlier, size_t n, double current, bool worse_up, double k, double floor_rel,
+                       size_t min_runs, double *median, double *noise)
+{
+    double v[64];
+    size_t m = 0;
+    for (size_t i = 0; i < n && m < 64; ++i) {
+        if (isfinite(earlier[i])) v[m++] = earlier[i];
+    }
+    *median = *noise = NAN;
+    if (m < min_runs || m == 0 || !isfinite(current)) {
+        return HN_TREND_TOO_LITTLE;
+    }
+    hn_median_mad(v, m, median, noise);
+    double floor = floor_rel * fabs(*median);
+    *noise = *noise > floor ? *noise : floor;
+    double excess = worse_up ? current - *median : *median - current;
+    return excess > k * *noise ? HN_TREND_REGRESSION : HN_TREND_WITHIN_NOISE;
+}

@@ -31,7 +31,7 @@ typedef struct hn_reference {
 } hn_reference;
 
 typedef struct hn_case {
-    char name[256];
+    char name[512];
     char scene[HN_PATH_MAX]; /* resolved against the suite file's folder */
     char scene_label[128];   /* the scene file's base name without .json */
     char integrator[32];
@@ -80,6 +80,12 @@ bool hn_fit_line(const double *x, const double *y, size_t n, hn_fit *fit);
 bool hn_fit_convergence(const uint32_t *spp, const double *error, size_t n, hn_fit *fit);
 /* Median and scaled median absolute deviation (1.4826 MAD, the normal sigma) of v; v is reordered. */
 void hn_median_mad(double *v, size_t n, double *median, double *sigma);
+
+/* Whether current is a regression against earlier values of the same metric: worse than their
+ * median by more than k x max(1.4826 MAD, floor_rel x |median|), with at least min_runs of them. */
+typedef enum hn_trend { HN_TREND_TOO_LITTLE, HN_TREND_WITHIN_NOISE, HN_TREND_REGRESSION } hn_trend;
+hn_trend hn_regression(const double *earlier, size_t n, double current, bool worse_up, double k, double floor_rel,
+                       size_t min_runs, double *median, double *noise);
 
 /* image_compare.c: the one file that calls the image and compare API. */
 typedef struct hn_image hn_image;

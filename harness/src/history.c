@@ -87,6 +87,15 @@ static const char *str(const json_t *obj, const char *key)
 
 fn_status hn_history_record(fn_context *ctx, const char *path, const json_t *results)
 {
+    const char *slash = strrchr(path, '/');
+    if (slash && slash != path) {
+        char dir[HN_PATH_MAX];
+        snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
+        fn_status made = hn_mkdir_p(ctx, dir);
+        if (made != FN_OK) {
+            return made;
+        }
+    }
     sqlite3 *db;
     fn_status st = open_db(ctx, path, true, &db);
     if (st != FN_OK) {

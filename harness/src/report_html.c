@@ -79,7 +79,7 @@ static fn_status convergence_plot(report *r, const json_t *c, size_t index, char
     gp_label(title, sizeof title, str(c, "name"));
     hn_buf b = {0};
     hn_buf_printf(&b, "set title '%s'\nset logscale xy 2\nset format y '%%g'\nset xlabel 'samples per pixel'\n"
-                      "set ylabel 'error against the reference'\nset datafile missing 'NaN'\nset key inside top right box opaque\n$d << EOD\n", title);
+                      "set ylabel 'error against the reference'\nset datafile missing 'NaN'\nset key inside bottom left box opaque\n$d << EOD\n", title);
     double lx = 0.0;
     size_t n = json_array_size(spp);
     for (size_t i = 0; i < n; ++i) {
@@ -225,21 +225,16 @@ enum { NTREND = sizeof trend_metrics / sizeof trend_metrics[0] };
 /* Regression verdict of the current value against the earlier ones. */
 static const char *verdict(const json_t *earlier, double current, bool worse_up, double *median, double *noise)
 {
-    double v[HN_TREND_RUNS + 1];
+    double v[HN_TREND_RUNS];
     size_t n = 0;
     for (size_t i = 0; i < json_array_size(earlier) && n < HN_TREND_RUNS; ++i) {
-        double x = num(json_array_get(earlier, i));
-        if (isfinite(x)) v[n++] = x;
+        v[n++] = num(json_array_get(earlier, i));
     }
-    *median = *noise = NAN;
-    if (n < HN_TREND_MIN_RUNS || !isfinite(current)) {
-        return "too little history";
+    switch (hn_regression(v, n, current, worse_up, HN_NOISE_K, HN_NOISE_FLOOR, HN_TREND_MIN_RUNS, median, noise)) {
+    case HN_TREND_REGRESSION: return "REGRESSION";
+    case HN_TREND_WITHIN_NOISE: return "within noise";
+    default: return "too little history";
     }
-    hn_median_mad(v, n, median, noise);
-    double floor = HN_NOISE_FLOOR * fabs(*median);
-    *noise = *noise > floor ? *noise : floor;
-    double excess = worse_up ? current - *median : *median - current;
-    return excess > HN_NOISE_K * *noise ? "REGRESSION" : "within noise";
 }
 
 static fn_status trend_plots(report *r, hn_buf *section)

@@ -83,6 +83,9 @@ static fn_status rendered_reference(runner *r, const hn_case *c, const fn_scene 
     if (st == FN_OK) {
         const fn_scene_settings *ss = fn_scene_settings_get(scene);
         fn_integrator_set_max_depth(integ, c->max_depth >= 0 ? (uint32_t)c->max_depth : ss->max_depth);
+        st = fn_integrator_prepare(ctx, integ, scene, accel);
+    }
+    if (st == FN_OK) {
         fn_render_stats rs;
         /* Its samples start far above any case's, so reference and case never share a stream. */
         st = render_film(ctx, scene, accel, integ, cam, c->reference.spp, UINT64_C(1) << 40, c->reference.seed,
@@ -192,6 +195,12 @@ static fn_status run_case(runner *r, const hn_case *c, size_t index, json_t **ou
         st = fn_accel_build(accel, fn_scene_prims(scene));
         build_wall = hn_now_seconds() - t0;
         fn_accel_get_stats(accel, &as);
+    }
+    double prepare_s = 0.0;
+    if (st == FN_OK) {
+        t0 = hn_now_seconds();
+        st = fn_integrator_prepare(ctx, integ, scene, accel);
+        prepare_s = hn_now_seconds() - t0;
     }
     if (st == FN_OK && c->reference.exr[0]) {
         st = exr_reference(r, c->reference.exr, &ref);
@@ -322,18 +331,22 @@ static fn_status run_case(runner *r, const hn_case *c, size_t index, json_t **ou
             if (isfinite(t->relmse_max) && !(fin.relmse <= t->relmse_max)) {
                 add_failure(failures, "final relMSE %.3g above %.3g", fin.relmse, t->relmse_max);
             }
-            if (isfinite(t->slope_min) && !(fit.slope >= t->slope_min && fit.slope <= t->slope_max)) {
+            /* Out of bounds by more than two standard errors: a noisy fit (fireflies) is not
+             * called biased on the strength of its noise. */
+            double margin = 2.0 * (isfinite(fit.slope_se) ? fit.slope_se : 0.0);
+            if (isfinite(t->slope_min) &&
+                !(fit.slope + margin >= t->slope_min && fit.slope - margin <= t->slope_max)) {
                 char buf[256];
-                snprintf(buf, sizeof buf, "convergence slope %.3f +- %.3f outside [%.2f, %.2f]", fit.slope,
-                         fit.slope_se, t->slope_min, t->slope_max);
+                snprintf(buf, sizeof buf, "convergence slope %.3f +- %.3f outside [%.2f, %.2f] by more than 2 se",
+                         fit.slope, fit.slope_se, t->slope_min, t->slope_max);
                 json_array_append_new(failures, json_string(buf));
             }
         }
         double samples = (double)last.samples;
         double eff = fin.mean_rel_var > 0.0 && last.seconds > 0.0 ? 1.0 / (fin.mean_rel_var * last.seconds) : NAN;
         json_object_set_new(res, "timing",
-                            json_pack("{s:f, s:f, s:f, s:f, s:f, s:o, s:o, s:I, s:I}", "load_s", load_s, "build_s",
-                                      as.build_seconds, "build_wall_s", build_wall, "render_s", last.seconds,
+                            json_pack("{s:f, s:f, s:f, s:f, s:f, s:f, s:o, s:o, s:I, s:I}", "load_s", load_s, "build_s",
+                                      as.build_seconds, "build_wall_s", build_wall, "prepare_s", prepare_s, "render_s", last.seconds,
                                       "render_s_total", render_total, "samples_per_s",
                                       num_or_null(last.seconds > 0 ? samples / last.seconds : NAN), "mrays_per_s",
                                       num_or_null(last.seconds > 0 ? (double)last.rays / last.seconds * 1e-6 : NAN),

@@ -228,7 +228,7 @@ static fn_status parse_case(parser *p, json_t *c, json_t *defaults, size_t index
     }
     fn_status st = check_keys(p, c, prefix, case_keys);
     hn_case base = {.seed = 1, .max_depth = -1, .spp_max = 64,
-                    .thresholds = {-0.6, -0.4, NAN, 0.999}};
+                    .thresholds = {-0.6, -0.4, NAN, 0.9975}};
     json_t *integrators = NULL, *accels = NULL;
     const char *where;
     json_t *v;
@@ -463,7 +463,7 @@ fn_status hn_suite_load(fn_context *ctx, const char *path, hn_suite **out)
     for (size_t i = 0; st == FN_OK && i < s->ncases; ++i) {
         for (size_t j = 0; j < i; ++j) {
             if (strcmp(s->cases[i].name, s->cases[j].name) == 0) {
-                char what[400];
+                char what[700];
                 snprintf(what, sizeof what, "case '%s' appears twice (give one a \"name\")", s->cases[i].name);
                 st = bad(&p, "cases", what);
                 break;

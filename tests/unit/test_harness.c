@@ -121,6 +121,29 @@ static void test_median_mad(void **state)
     assert_close(sigma, 1.4826 * 1.0, 1e-12);
 }
 
+/* Render times with one slow outlier run: the outlier does not widen the noise (MAD), a value
+ * within it passes, one beyond median + 4 sigma is a regression; for Mrays/s lower is worse; an
+ * unchanged deterministic error is never flagged; with MAD 0 the floor (1 % x 4) lets a 2 % rise pass and flags 5 %. */
+static void test_regression(void **state)
+{
+    (void)state;
+    double times[] = {10.0, 10.4, 9.8, 10.2, 30.0, 10.1};
+    double med, noise;
+    assert_int_equal(hn_regression(times, 6, 10.9, true, 4.0, 0.01, 3, &med, &noise), HN_TREND_WITHIN_NOISE);
+    assert_close(med, 10.15, 1e-12);
+    assert_true(noise < 0.5);
+    assert_int_equal(hn_regression(times, 6, 12.5, true, 4.0, 0.01, 3, &med, &noise), HN_TREND_REGRESSION);
+    assert_int_equal(hn_regression(times, 6, 5.0, true, 4.0, 0.01, 3, &med, &noise), HN_TREND_WITHIN_NOISE);
+    assert_int_equal(hn_regression(times, 6, 5.0, false, 4.0, 0.01, 3, &med, &noise), HN_TREND_REGRESSION);
+    assert_int_equal(hn_regression(times, 2, 50.0, true, 4.0, 0.01, 3, &med, &noise), HN_TREND_TOO_LITTLE);
+    double rmse[] = {0.02, 0.02, 0.02, 0.02};
+    assert_int_equal(hn_regression(rmse, 4, 0.02, true, 4.0, 0.01, 3, &med, &noise), HN_TREND_WITHIN_NOISE);
+    assert_int_equal(hn_regression(rmse, 4, 0.0204, true, 4.0, 0.01, 3, &med, &noise), HN_TREND_WITHIN_NOISE);
+    assert_int_equal(hn_regression(rmse, 4, 0.021, true, 4.0, 0.01, 3, &med, &noise), HN_TREND_REGRESSION);
+    double with_nan[] = {NAN, 1.0, 1.0};
+    assert_int_equal(hn_regression(with_nan, 3, 1.0, true, 4.0, 0.01, 3, &med, &noise), HN_TREND_TOO_LITTLE);
+}
+
 static const char *write_suite(const char *name, const char *text)
 {
     static char path[1024];
@@ -212,6 +235,7 @@ int main(void)
         cmocka_unit_test(test_fit_convergence_simulated),
         cmocka_unit_test(test_fit_convergence_skips_nonpositive),
         cmocka_unit_test(test_median_mad),
+        cmocka_unit_test(test_regression),
         cmocka_unit_test(test_suite_expansion),
         cmocka_unit_test(test_suite_errors),
     };
