@@ -38,6 +38,14 @@ add_library(furnace_engine STATIC
   src/accel/embree.c
   src/integrators/integrator.c
   src/integrators/path.c
+  src/integrators/delta_lights.c
+  src/integrators/direct.c
+  src/integrators/raycast.c
+  src/integrators/shadowmap.c
+  src/integrators/whitted.c
+  src/integrators/ao.c
+  src/integrators/normal.c
+  src/integrators/albedo.c
   src/render/render.c
   src/procedural/procedural.c
   src/bench/accel_bench.c

@@ -8,10 +8,13 @@
 static const fn_integrator_algo *const algos[] = {
     &fn_integrator_path,   &fn_integrator_path_uniform, &fn_integrator_path_uniform_rr,
     &fn_integrator_path_nee, &fn_integrator_path_mis,
+    &fn_integrator_direct, &fn_integrator_raycast, &fn_integrator_shadowmap, &fn_integrator_whitted,
+    &fn_integrator_ao, &fn_integrator_normal, &fn_integrator_albedo,
 };
 enum { NALGOS = sizeof algos / sizeof algos[0] };
 static const char *const algo_names[NALGOS + 1] = {"path", "path-uniform", "path-uniform-rr", "path-nee", "path-mis",
-                                                   NULL};
+                                                   "direct", "raycast", "shadowmap", "whitted", "ao", "normal",
+                                                   "albedo", NULL};
 static const char *const fault_names[FN_FAULT_COUNT] = {"none", "no-light-cosine", "no-surface-cosine",
                                                          "no-rr-division"};
 

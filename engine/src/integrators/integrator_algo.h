@@ -38,5 +38,12 @@ extern const fn_integrator_algo fn_integrator_path_uniform;
 extern const fn_integrator_algo fn_integrator_path_uniform_rr;
 extern const fn_integrator_algo fn_integrator_path_nee;
 extern const fn_integrator_algo fn_integrator_path_mis;
+extern const fn_integrator_algo fn_integrator_direct;
+extern const fn_integrator_algo fn_integrator_raycast;
+extern const fn_integrator_algo fn_integrator_shadowmap;
+extern const fn_integrator_algo fn_integrator_whitted;
+extern const fn_integrator_algo fn_integrator_ao;
+extern const fn_integrator_algo fn_integrator_normal;
+extern const fn_integrator_algo fn_integrator_albedo;
 
 #endif

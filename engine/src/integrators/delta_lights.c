@@ -1,0 +1,38 @@
+/* Direct light from point and spot lights, shared by the non-stochastic integrators. */
+#include "delta_lights.h"
+
+/* The shadow ray ends this fraction short of the light, as in path.c. */
+#define SHADOW_EPSILON 1e-4f
+
+float fn_shadow_ray_visibility(const void *user, const fn_accel *accel, const fn_surface_point *sp,
+                               const fn_light_sample *ls, fn_path_counters *counters)
+{
+    (void)user;
+    fn_vec3 from = fn_offset_origin(sp, ls->wi);
+    fn_ray shadow = {from, fn_sub(ls->p, from), 0.0f, 1.0f - SHADOW_EPSILON};
+    counters->rays++;
+    return fn_accel_any_hit(accel, &shadow) ? 0.0f : 1.0f;
+}
+
+fn_rgb fn_delta_lights_direct(const fn_scene *scene, const fn_accel *accel, const fn_surface_point *sp,
+                              const fn_material *mat, fn_vec3 wo, fn_visibility_fn visibility, const void *user,
+                              fn_path_counters *counters)
+{
+    fn_rgb sum = fn_rgb3(0.0f, 0.0f, 0.0f);
+    fn_shading sh = {sp->p, sp->n};
+    for (uint32_t i = 0; i < fn_scene_light_count(scene); ++i) {
+        fn_light_sample ls;
+        if (!fn_scene_delta_light_sample(scene, i, sp->p, &ls)) {
+            continue; /* not a point or spot light, or it sends nothing here */
+        }
+        fn_rgb f = fn_material_eval(mat, &sh, wo, ls.wi);
+        if (fn_rgb_is_black(f)) {
+            continue;
+        }
+        float v = visibility(user, accel, sp, &ls, counters);
+        if (v > 0.0f) {
+            sum = fn_rgb_add(sum, fn_rgb_scale(fn_rgb_mul(f, ls.li), v * fabsf(fn_dot(sp->n, ls.wi))));
+        }
+    }
+    return sum;
+}

@@ -1,0 +1,114 @@
+/* Direct lighting: the emission seen by the camera ray plus one bounce of light at its hit, from
+ * two strategies combined by multiple importance sampling with the power heuristic (Veach 1997):
+ *   light sampling  one light picked by power, one point or direction on it, a shadow ray;
+ *   BSDF sampling   one direction from the material, whose ray counts the emission (or
+ *                   environment) it finds, weighted against the light-sampling density.
+ * Point and spot lights are only reachable by light sampling (weight 1); at mirrors and glass only
+ * the BSDF sample can carry light (weight 1). This is the path tracer cut at one bounce: in
+ * expectation it equals `path` with max_depth 1 (a test checks it). max_depth 0 shows emitters only. */
+#include "fn_sampling.h"
+#include "integrator_algo.h"
+
+#define SHADOW_EPSILON 1e-4f /* as in path.c */
+
+static float power_heuristic(float f, float g)
+{
+    float f2 = f * f, g2 = g * g;
+    return f2 + g2 > 0.0f ? f2 / (f2 + g2) : 0.0f;
+}
+
+static bool unoccluded(const fn_accel *accel, const fn_surface_point *sp, const fn_light_sample *ls,
+                       fn_path_counters *counters)
+{
+    fn_vec3 from = fn_offset_origin(sp, ls->wi);
+    fn_ray shadow;
+    if (isinf(ls->dist)) {
+        shadow = (fn_ray){from, ls->wi, 0.0f, INFINITY};
+    } else {
+        fn_surface_point light_sp = {ls->p, ls->n, ls->p_error};
+        fn_vec3 to = ls->delta ? ls->p : fn_offset_origin(&light_sp, fn_neg(ls->wi));
+        shadow = (fn_ray){from, fn_sub(to, from), 0.0f, 1.0f - SHADOW_EPSILON};
+    }
+    counters->rays++;
+    return !fn_accel_any_hit(accel, &shadow);
+}
+
+/* Sample light sampling contributes: f L |cos| / pdf, MIS-weighted unless the light is a delta. */
+static fn_rgb light_strategy(const fn_scene *scene, const fn_accel *accel, const fn_surface_point *sp,
+                             const fn_material *mat, fn_vec3 wo, fn_rng *rng, fn_path_counters *counters)
+{
+    const fn_rgb black = fn_rgb3(0.0f, 0.0f, 0.0f);
+    float u0 = fn_rng_float(rng), u1 = fn_rng_float(rng), u2 = fn_rng_float(rng);
+    fn_light_sample ls;
+    if (!fn_scene_sample_light(scene, sp->p, u0, u1, u2, &ls)) {
+        return black;
+    }
+    fn_shading sh = {sp->p, sp->n};
+    fn_rgb f = fn_material_eval(mat, &sh, wo, ls.wi);
+    if (fn_rgb_is_black(f) || !unoccluded(accel, sp, &ls, counters)) {
+        return black;
+    }
+    float weight = ls.delta ? 1.0f : power_heuristic(ls.pdf, fn_material_pdf(mat, &sh, wo, ls.wi));
+    return fn_rgb_scale(fn_rgb_mul(f, ls.li), weight * fabsf(fn_dot(sp->n, ls.wi)) / ls.pdf);
+}
+
+/* What BSDF sampling contributes: the emission its ray finds times the sample weight, MIS-weighted
+ * unless the lobe is a delta. */
+static fn_rgb bsdf_strategy(const fn_scene *scene, const fn_accel *accel, const fn_surface_point *sp,
+                            const fn_material *mat, fn_vec3 wo, fn_rng *rng, fn_path_counters *counters)
+{
+    const fn_rgb black = fn_rgb3(0.0f, 0.0f, 0.0f);
+    float uc = fn_rng_float(rng), u1 = fn_rng_float(rng), u2 = fn_rng_float(rng);
+    fn_shading sh = {sp->p, sp->n};
+    fn_bsdf_sample bs;
+    if (!fn_material_sample(mat, &sh, wo, uc, u1, u2, &bs) || fn_rgb_is_black(bs.weight)) {
+        return black;
+    }
+    fn_ray ray = {fn_offset_origin(sp, bs.wi), bs.wi, 0.0f, INFINITY};
+    fn_hit hit;
+    counters->rays++;
+    fn_rgb le;
+    float light_pdf = 0.0f;
+    if (fn_accel_closest_hit(accel, &ray, &hit)) {
+        fn_surface_point lp = fn_prims_surface_point(fn_scene_prims(scene), &ray, &hit);
+        le = fn_material_emitted(fn_scene_prim_material(scene, hit.prim), lp.n, fn_neg(bs.wi));
+        if (!bs.delta && !fn_rgb_is_black(le)) {
+            light_pdf = fn_scene_light_pdf_prim(scene, sp->p, hit.prim, lp.p, lp.n, bs.wi);
+        }
+    } else {
+        le = fn_scene_environment(scene, bs.wi);
+        if (!bs.delta && !fn_rgb_is_black(le)) {
+            light_pdf = fn_scene_light_pdf_environment(scene, bs.wi);
+        }
+    }
+    if (fn_rgb_is_black(le)) {
+        return black;
+    }
+    float weight = bs.delta ? 1.0f : power_heuristic(bs.pdf, light_pdf);
+    return fn_rgb_scale(fn_rgb_mul(bs.weight, le), weight);
+}
+
+static fn_rgb direct_radiance(const fn_integrator *integ, const fn_scene *scene, const fn_accel *accel,
+                              const fn_ray *ray, fn_rng *rng, fn_path_counters *counters)
+{
+    fn_hit hit;
+    counters->rays++;
+    if (!fn_accel_closest_hit(accel, ray, &hit)) {
+        return fn_scene_environment(scene, ray->dir);
+    }
+    fn_surface_point sp = fn_prims_surface_point(fn_scene_prims(scene), ray, &hit);
+    const fn_material *mat = fn_scene_prim_material(scene, hit.prim);
+    fn_vec3 wo = fn_neg(fn_normalize(ray->dir));
+    fn_rgb radiance = fn_material_emitted(mat, sp.n, wo);
+    if (integ->max_depth == 0) {
+        return radiance;
+    }
+    if (!fn_material_is_specular(mat)) {
+        radiance = fn_rgb_add(radiance, light_strategy(scene, accel, &sp, mat, wo, rng, counters));
+    }
+    return fn_rgb_add(radiance, bsdf_strategy(scene, accel, &sp, mat, wo, rng, counters));
+}
+
+const fn_integrator_algo fn_integrator_direct = {
+    "direct", "one bounce of direct light: light and BSDF sampling combined by MIS, emitters seen directly",
+    direct_radiance, {{0}}, NULL, NULL};
