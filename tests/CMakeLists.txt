@@ -43,3 +43,6 @@ add_test(NAME cli_trace COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_tr
          $<TARGET_FILE:furnace> ${CMAKE_CURRENT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/cli_trace)
 set_tests_properties(cli_trace PROPERTIES LABELS cli)
 furnace_unit_test(test_integrators)
+add_test(NAME cli_integrators COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_integrators.sh
+         $<TARGET_FILE:furnace> ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/cli_integrators)
+set_tests_properties(cli_integrators PROPERTIES LABELS cli)

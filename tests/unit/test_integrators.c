@@ -237,7 +237,7 @@ typedef struct vis_image {
 static double now(void)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts); /* single-threaded loops: CPU time, robust to load */
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 

@@ -359,7 +359,7 @@ const fn_integrator_algo fn_integrator_shadowmap = {
     "raycast's lighting with visibility from depth maps rasterized from each point/spot light (cube or cone map)",
     shadowmap_radiance,
     {{"resolution", 1024, 8, 16384, "texels across one map face"},
-     {"bias", 0.01, 0, 1e30, "depth bias in world units along the light's view axis"},
+     {"bias", 0.01, 0, INFINITY, "depth bias in world units along the light's view axis"},
      {"pcf", 1, 0, 16, "percentage-closer filtering kernel radius in texels (0 = off)"},
      {0}},
     prepare,
