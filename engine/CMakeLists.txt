@@ -16,6 +16,9 @@ add_library(furnace_engine STATIC
   src/materials/ggx.c
   src/materials/conductor.c
   src/materials/rough_dielectric.c
+  src/textures/texture.c
+  src/textures/checker.c
+  src/textures/image.c
   src/scene/scene.c
   src/scene/scene_json.c
   src/scene/mesh_import.c
@@ -50,6 +53,8 @@ add_library(furnace_engine STATIC
   src/procedural/procedural.c
   src/bench/accel_bench.c
   src/image/film.c
+  src/image/image.c
+  src/image/compare.c
   src/image/oiio_bridge.cpp
 )
 target_include_directories(furnace_engine PUBLIC include PRIVATE src)
@@ -60,7 +65,8 @@ target_link_libraries(furnace_engine
   PUBLIC OpenMP::OpenMP_C m
   PRIVATE PkgConfig::JANSSON PkgConfig::ASSIMP PkgConfig::OIIO PkgConfig::LIBCRYPTO)
 
-add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c cli/cmd_trace.c)
-target_link_libraries(furnace PRIVATE furnace_engine)
+add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c cli/cmd_trace.c cli/cmd_compare.c
+  cli/cmd_suite.c cli/cmd_report.c)
+target_link_libraries(furnace PRIVATE furnace_engine furnace_harness)
 target_include_directories(furnace PRIVATE cli)
 set_target_properties(furnace PROPERTIES LINKER_LANGUAGE CXX RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
