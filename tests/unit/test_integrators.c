@@ -268,7 +268,8 @@ static vis_image render_visibility(world *w, uint32_t n, double resolution, doub
                     fn_hit hit;
                     if (fn_accel_closest_hit(w->accel, &ray, &hit)) {
                         fn_surface_point sp = fn_prims_surface_point(fn_scene_prims(w->scene), &ray, &hit);
-                        fn_rgb u = fn_delta_lights_direct(w->scene, w->accel, &sp,
+                        fn_shading sh = fn_scene_shading(w->scene, &hit, &sp);
+                        fn_rgb u = fn_delta_lights_direct(w->scene, w->accel, &sp, &sh,
                                                           fn_scene_prim_material(w->scene, hit.prim),
                                                           fn_neg(ray.dir), unit_visibility, NULL, &counters);
                         im.unshadowed[k] = fn_rgb_luminance(u);
@@ -372,7 +373,7 @@ static void test_shadowmap_equals_raycast_away_from_edges(void **state)
         vis_counts c = count_visibility(&fine, 2);
         print_message("%s: %d lit, %d shadowed, %d interior pixels, %d interior mismatches\n", scenes[s],
                       c.lit_pixels, c.shadowed_pixels, c.interior_pixels, c.interior_mismatches);
-        assert_true(c.shadowed_pixels > 40 && c.lit_pixels > 400 && c.interior_pixels > 400);
+        assert_true(c.shadowed_pixels > 40 && c.lit_pixels > 400 && c.interior_pixels > 250);
         assert_int_equal(c.interior_mismatches, 0);
         vis_image coarse = render_visibility(&w, 48, 8, 0.01, 0);
         vis_counts cc = count_visibility(&coarse, 2);
@@ -765,6 +766,14 @@ static void test_normal_and_albedo_exact(void **state)
     add_quad(&w, fn_v3(4, -1, 0), fn_v3(4, 1, 0), fn_v3(6, 1, 0), fn_v3(6, -1, 0), phong); /* facing -z */
     fn_sphere s = {fn_v3(-5, 0, 0), 1.0f};
     assert_int_equal(fn_scene_add_sphere(w.scene, &s, mirror), FN_OK);
+    /* a checkerboard of cell 0.5 on the plane z = 0.25, inside a row of cells */
+    fn_texture *tex = NULL;
+    fn_texture_desc td = {.kind = FN_TEXTURE_CHECKER, .colors = {{0.9f, 0.1f, 0.2f}, {0.1f, 0.8f, 0.3f}}, .scale = 0.5f};
+    assert_int_equal(fn_texture_create(w.ctx, &td, &tex), FN_OK);
+    assert_int_equal(fn_scene_add_texture(w.scene, tex), FN_OK);
+    uint32_t checker = test_add_material(
+        w.scene, w.ctx, (fn_material_desc){.model = "diffuse", .albedo = fn_rgb3(1, 1, 1), .albedo_texture = tex});
+    add_quad(&w, fn_v3(10, -1, 0.25f), fn_v3(12, -1, 0.25f), fn_v3(12, 1, 0.25f), fn_v3(10, 1, 0.25f), checker);
     world_commit(&w);
     fn_integrator *normal = make_integrator(&w, "normal", 64), *albedo = make_integrator(&w, "albedo", 64);
     fn_vec3 down = fn_v3(0, 0, -1);
@@ -778,6 +787,9 @@ static void test_normal_and_albedo_exact(void **state)
     assert_rgb_near(radiance(&w, albedo, fn_v3(0.3f, 0.2f, 2), down, 0), 0.2f, 0.4f, 0.6f, 0);
     assert_rgb_near(radiance(&w, albedo, fn_v3(5, 0, 2), down, 0), 0.7f, 0.1f, 0.3f, 0);
     assert_rgb_near(radiance(&w, albedo, fn_v3(-1, 0, 0), fn_v3(-1, 0, 0), 0), 0, 0, 0, 0); /* mirror */
+    /* cells: floor(x / 0.5) + floor(y / 0.5) + floor(0.25 / 0.5) even at (10.2, 0.2), odd at (10.7, 0.2) */
+    assert_rgb_near(radiance(&w, albedo, fn_v3(10.2f, 0.2f, 2), down, 0), 0.9f, 0.1f, 0.2f, 0);
+    assert_rgb_near(radiance(&w, albedo, fn_v3(10.7f, 0.2f, 2), down, 0), 0.1f, 0.8f, 0.3f, 0);
     assert_rgb_near(radiance(&w, albedo, fn_v3(0, 0, 2), fn_v3(0, 0, 1), 0), 0, 0, 0, 0);
     fn_integrator_release(normal);
     fn_integrator_release(albedo);

@@ -1,14 +1,6 @@
 /* The material's diffuse albedo at the first hit (black for materials without a diffuse part:
  * mirrors, glass, conductors, pure emitters), and black where the camera ray hits nothing. */
 #include "integrator_algo.h"
-#include "materials/material_model.h"
-
-/* Until textures land on main (fn_material_albedo), the constant albedo the material keeps. */
-static fn_rgb material_albedo(const fn_material *m, const fn_shading *sh)
-{
-    (void)sh;
-    return m->albedo;
-}
 
 static fn_rgb albedo_radiance(const fn_integrator *integ, const fn_scene *scene, const fn_accel *accel,
                               const fn_ray *ray, fn_rng *rng, fn_path_counters *counters)
@@ -20,8 +12,8 @@ static fn_rgb albedo_radiance(const fn_integrator *integ, const fn_scene *scene,
         return fn_rgb3(0.0f, 0.0f, 0.0f);
     }
     fn_surface_point sp = fn_prims_surface_point(fn_scene_prims(scene), ray, &hit);
-    fn_shading sh = {sp.p, sp.n};
-    return material_albedo(fn_scene_prim_material(scene, hit.prim), &sh);
+    fn_shading sh = fn_scene_shading(scene, &hit, &sp);
+    return fn_material_albedo(fn_scene_prim_material(scene, hit.prim), &sh);
 }
 
 const fn_integrator_algo fn_integrator_albedo = {

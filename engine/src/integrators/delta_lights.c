@@ -15,17 +15,16 @@ float fn_shadow_ray_visibility(const void *user, const fn_accel *accel, const fn
 }
 
 fn_rgb fn_delta_lights_direct(const fn_scene *scene, const fn_accel *accel, const fn_surface_point *sp,
-                              const fn_material *mat, fn_vec3 wo, fn_visibility_fn visibility, const void *user,
+                              const fn_shading *sh, const fn_material *mat, fn_vec3 wo, fn_visibility_fn visibility, const void *user,
                               fn_path_counters *counters)
 {
     fn_rgb sum = fn_rgb3(0.0f, 0.0f, 0.0f);
-    fn_shading sh = {sp->p, sp->n};
     for (uint32_t i = 0; i < fn_scene_light_count(scene); ++i) {
         fn_light_sample ls;
         if (!fn_scene_delta_light_sample(scene, i, sp->p, &ls)) {
             continue; /* not a point or spot light, or it sends nothing here */
         }
-        fn_rgb f = fn_material_eval(mat, &sh, wo, ls.wi);
+        fn_rgb f = fn_material_eval(mat, sh, wo, ls.wi);
         if (fn_rgb_is_black(f)) {
             continue;
         }

@@ -35,7 +35,7 @@ static bool unoccluded(const fn_accel *accel, const fn_surface_point *sp, const 
 
 /* Sample light sampling contributes: f L |cos| / pdf, MIS-weighted unless the light is a delta. */
 static fn_rgb light_strategy(const fn_scene *scene, const fn_accel *accel, const fn_surface_point *sp,
-                             const fn_material *mat, fn_vec3 wo, fn_rng *rng, fn_path_counters *counters)
+                             const fn_shading *sh, const fn_material *mat, fn_vec3 wo, fn_rng *rng, fn_path_counters *counters)
 {
     const fn_rgb black = fn_rgb3(0.0f, 0.0f, 0.0f);
     float u0 = fn_rng_float(rng), u1 = fn_rng_float(rng), u2 = fn_rng_float(rng);
@@ -43,25 +43,23 @@ static fn_rgb light_strategy(const fn_scene *scene, const fn_accel *accel, const
     if (!fn_scene_sample_light(scene, sp->p, u0, u1, u2, &ls)) {
         return black;
     }
-    fn_shading sh = {sp->p, sp->n};
-    fn_rgb f = fn_material_eval(mat, &sh, wo, ls.wi);
+    fn_rgb f = fn_material_eval(mat, sh, wo, ls.wi);
     if (fn_rgb_is_black(f) || !unoccluded(accel, sp, &ls, counters)) {
         return black;
     }
-    float weight = ls.delta ? 1.0f : power_heuristic(ls.pdf, fn_material_pdf(mat, &sh, wo, ls.wi));
+    float weight = ls.delta ? 1.0f : power_heuristic(ls.pdf, fn_material_pdf(mat, sh, wo, ls.wi));
     return fn_rgb_scale(fn_rgb_mul(f, ls.li), weight * fabsf(fn_dot(sp->n, ls.wi)) / ls.pdf);
 }
 
 /* What BSDF sampling contributes: the emission its ray finds times the sample weight, MIS-weighted
  * unless the lobe is a delta. */
 static fn_rgb bsdf_strategy(const fn_scene *scene, const fn_accel *accel, const fn_surface_point *sp,
-                            const fn_material *mat, fn_vec3 wo, fn_rng *rng, fn_path_counters *counters)
+                            const fn_shading *sh, const fn_material *mat, fn_vec3 wo, fn_rng *rng, fn_path_counters *counters)
 {
     const fn_rgb black = fn_rgb3(0.0f, 0.0f, 0.0f);
     float uc = fn_rng_float(rng), u1 = fn_rng_float(rng), u2 = fn_rng_float(rng);
-    fn_shading sh = {sp->p, sp->n};
     fn_bsdf_sample bs;
-    if (!fn_material_sample(mat, &sh, wo, uc, u1, u2, &bs) || fn_rgb_is_black(bs.weight)) {
+    if (!fn_material_sample(mat, sh, wo, uc, u1, u2, &bs) || fn_rgb_is_black(bs.weight)) {
         return black;
     }
     fn_ray ray = {fn_offset_origin(sp, bs.wi), bs.wi, 0.0f, INFINITY};
@@ -97,6 +95,7 @@ static fn_rgb direct_radiance(const fn_integrator *integ, const fn_scene *scene,
         return fn_scene_environment(scene, ray->dir);
     }
     fn_surface_point sp = fn_prims_surface_point(fn_scene_prims(scene), ray, &hit);
+    fn_shading sh = fn_scene_shading(scene, &hit, &sp);
     const fn_material *mat = fn_scene_prim_material(scene, hit.prim);
     fn_vec3 wo = fn_neg(fn_normalize(ray->dir));
     fn_rgb radiance = fn_material_emitted(mat, sp.n, wo);
@@ -104,9 +103,9 @@ static fn_rgb direct_radiance(const fn_integrator *integ, const fn_scene *scene,
         return radiance;
     }
     if (!fn_material_is_specular(mat)) {
-        radiance = fn_rgb_add(radiance, light_strategy(scene, accel, &sp, mat, wo, rng, counters));
+        radiance = fn_rgb_add(radiance, light_strategy(scene, accel, &sp, &sh, mat, wo, rng, counters));
     }
-    return fn_rgb_add(radiance, bsdf_strategy(scene, accel, &sp, mat, wo, rng, counters));
+    return fn_rgb_add(radiance, bsdf_strategy(scene, accel, &sp, &sh, mat, wo, rng, counters));
 }
 
 const fn_integrator_algo fn_integrator_direct = {

@@ -16,13 +16,14 @@ static fn_rgb raycast_radiance(const fn_integrator *integ, const fn_scene *scene
         return fn_scene_environment(scene, ray->dir);
     }
     fn_surface_point sp = fn_prims_surface_point(fn_scene_prims(scene), ray, &hit);
+    fn_shading sh = fn_scene_shading(scene, &hit, &sp);
     const fn_material *mat = fn_scene_prim_material(scene, hit.prim);
     fn_vec3 wo = fn_neg(fn_normalize(ray->dir));
     fn_rgb le = fn_material_emitted(mat, sp.n, wo);
     if (integ->max_depth == 0) {
         return le;
     }
-    fn_rgb direct = fn_delta_lights_direct(scene, accel, &sp, mat, wo, fn_shadow_ray_visibility, NULL, counters);
+    fn_rgb direct = fn_delta_lights_direct(scene, accel, &sp, &sh, mat, wo, fn_shadow_ray_visibility, NULL, counters);
     return fn_rgb_add(le, direct);
 }
 

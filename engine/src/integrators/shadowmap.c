@@ -345,13 +345,14 @@ static fn_rgb shadowmap_radiance(const fn_integrator *integ, const fn_scene *sce
         return fn_scene_environment(scene, ray->dir);
     }
     fn_surface_point sp = fn_prims_surface_point(fn_scene_prims(scene), ray, &hit);
+    fn_shading sh = fn_scene_shading(scene, &hit, &sp);
     const fn_material *mat = fn_scene_prim_material(scene, hit.prim);
     fn_vec3 wo = fn_neg(fn_normalize(ray->dir));
     fn_rgb le = fn_material_emitted(mat, sp.n, wo);
     if (integ->max_depth == 0) {
         return le;
     }
-    return fn_rgb_add(le, fn_delta_lights_direct(scene, accel, &sp, mat, wo, map_visibility, integ->state, counters));
+    return fn_rgb_add(le, fn_delta_lights_direct(scene, accel, &sp, &sh, mat, wo, map_visibility, integ->state, counters));
 }
 
 const fn_integrator_algo fn_integrator_shadowmap = {

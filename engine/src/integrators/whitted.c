@@ -30,6 +30,7 @@ static fn_rgb trace(const fn_integrator *integ, const fn_scene *scene, const fn_
         return fn_scene_environment(scene, ray->dir);
     }
     fn_surface_point sp = fn_prims_surface_point(fn_scene_prims(scene), ray, &hit);
+    fn_shading sh = fn_scene_shading(scene, &hit, &sp);
     const fn_material *mat = fn_scene_prim_material(scene, hit.prim);
     fn_vec3 wo = fn_neg(fn_normalize(ray->dir));
     fn_rgb radiance = fn_material_emitted(mat, sp.n, wo);
@@ -37,10 +38,9 @@ static fn_rgb trace(const fn_integrator *integ, const fn_scene *scene, const fn_
         return radiance;
     }
     if (!fn_material_is_specular(mat)) {
-        fn_rgb direct = fn_delta_lights_direct(scene, accel, &sp, mat, wo, fn_shadow_ray_visibility, NULL, counters);
+        fn_rgb direct = fn_delta_lights_direct(scene, accel, &sp, &sh, mat, wo, fn_shadow_ray_visibility, NULL, counters);
         return fn_rgb_add(radiance, direct);
     }
-    fn_shading sh = {sp.p, sp.n};
     fn_bsdf_sample lobes[2];
     int nlobes = 0;
     if (fn_material_sample(mat, &sh, wo, 0.0f, 0.5f, 0.5f, &lobes[0])) {
