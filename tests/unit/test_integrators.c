@@ -519,7 +519,8 @@ static void test_whitted_mirror(void **state)
     add_quad(&w, fn_v3(0, -5, 0), fn_v3(0, 5, 0), fn_v3(0, 5, 5), fn_v3(0, -5, 5), mirror);
     fn_sphere s = {fn_v3(3.0f, 4.0f, 2.0f), 0.3f};
     assert_int_equal(fn_scene_add_sphere(w.scene, &s, glow), FN_OK);
-    add_light(&w, (fn_light_desc){.kind = FN_LIGHT_POINT, .position = fn_v3(1, 0, 1), .intensity = fn_rgb3(10, 10, 10)});
+    add_light(&w,
+              (fn_light_desc){.kind = FN_LIGHT_POINT, .position = fn_v3(1, 0, 1), .intensity = fn_rgb3(10, 10, 10)});
     world_commit(&w);
     fn_integrator *integ = make_integrator(&w, "whitted", 64);
     const fn_vec3 eye = fn_v3(3.0f, 0.0f, 0.5f);
@@ -762,13 +763,14 @@ static void test_normal_and_albedo_exact(void **state)
         w.scene, w.ctx,
         (fn_material_desc){.model = "phong", .albedo = fn_rgb3(0.7f, 0.1f, 0.3f), .specular = fn_rgb3(0.2f, 0.2f, 0.2f)});
     uint32_t mirror = test_add_material(w.scene, w.ctx, (fn_material_desc){.model = "mirror"});
-    add_square_z(&w, 1.0f, 0.0f, true, diffuse);    /* around the origin, facing +z */
-    add_quad(&w, fn_v3(4, -1, 0), fn_v3(4, 1, 0), fn_v3(6, 1, 0), fn_v3(6, -1, 0), phong); /* facing -z */
+    add_square_z(&w, 1.0f, 0.0f, true, diffuse); /* around the origin, facing +z */
+    add_quad(&w, fn_v3(4, -1, 0), fn_v3(4, 1, 0), fn_v3(6, 1, 0), fn_v3(6, -1, 0), phong); /* faces -z */
     fn_sphere s = {fn_v3(-5, 0, 0), 1.0f};
     assert_int_equal(fn_scene_add_sphere(w.scene, &s, mirror), FN_OK);
     /* a checkerboard of cell 0.5 on the plane z = 0.25, inside a row of cells */
     fn_texture *tex = NULL;
-    fn_texture_desc td = {.kind = FN_TEXTURE_CHECKER, .colors = {{0.9f, 0.1f, 0.2f}, {0.1f, 0.8f, 0.3f}}, .scale = 0.5f};
+    fn_texture_desc td = {.kind = FN_TEXTURE_CHECKER, .colors = {{0.9f, 0.1f, 0.2f}, {0.1f, 0.8f, 0.3f}},
+                          .scale = 0.5f};
     assert_int_equal(fn_texture_create(w.ctx, &td, &tex), FN_OK);
     assert_int_equal(fn_scene_add_texture(w.scene, tex), FN_OK);
     uint32_t checker = test_add_material(

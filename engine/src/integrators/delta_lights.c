@@ -15,8 +15,8 @@ float fn_shadow_ray_visibility(const void *user, const fn_accel *accel, const fn
 }
 
 fn_rgb fn_delta_lights_direct(const fn_scene *scene, const fn_accel *accel, const fn_surface_point *sp,
-                              const fn_shading *sh, const fn_material *mat, fn_vec3 wo, fn_visibility_fn visibility, const void *user,
-                              fn_path_counters *counters)
+                              const fn_shading *sh, const fn_material *mat, fn_vec3 wo, fn_visibility_fn visibility,
+                              const void *user, fn_path_counters *counters)
 {
     fn_rgb sum = fn_rgb3(0.0f, 0.0f, 0.0f);
     for (uint32_t i = 0; i < fn_scene_light_count(scene); ++i) {

@@ -18,7 +18,7 @@ float fn_shadow_ray_visibility(const void *user, const fn_accel *accel, const fn
 
 /* sum over point and spot lights of f(wo, wi) I(wi) |cos theta_i| / d^2 * visibility. */
 fn_rgb fn_delta_lights_direct(const fn_scene *scene, const fn_accel *accel, const fn_surface_point *sp,
-                              const fn_shading *sh, const fn_material *mat, fn_vec3 wo, fn_visibility_fn visibility, const void *user,
-                              fn_path_counters *counters);
+                              const fn_shading *sh, const fn_material *mat, fn_vec3 wo, fn_visibility_fn visibility,
+                              const void *user, fn_path_counters *counters);
 
 #endif

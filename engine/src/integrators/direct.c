@@ -35,7 +35,8 @@ static bool unoccluded(const fn_accel *accel, const fn_surface_point *sp, const 
 
 /* Sample light sampling contributes: f L |cos| / pdf, MIS-weighted unless the light is a delta. */
 static fn_rgb light_strategy(const fn_scene *scene, const fn_accel *accel, const fn_surface_point *sp,
-                             const fn_shading *sh, const fn_material *mat, fn_vec3 wo, fn_rng *rng, fn_path_counters *counters)
+                             const fn_shading *sh, const fn_material *mat, fn_vec3 wo, fn_rng *rng,
+                             fn_path_counters *counters)
 {
     const fn_rgb black = fn_rgb3(0.0f, 0.0f, 0.0f);
     float u0 = fn_rng_float(rng), u1 = fn_rng_float(rng), u2 = fn_rng_float(rng);
@@ -54,7 +55,8 @@ static fn_rgb light_strategy(const fn_scene *scene, const fn_accel *accel, const
 /* What BSDF sampling contributes: the emission its ray finds times the sample weight, MIS-weighted
  * unless the lobe is a delta. */
 static fn_rgb bsdf_strategy(const fn_scene *scene, const fn_accel *accel, const fn_surface_point *sp,
-                            const fn_shading *sh, const fn_material *mat, fn_vec3 wo, fn_rng *rng, fn_path_counters *counters)
+                            const fn_shading *sh, const fn_material *mat, fn_vec3 wo, fn_rng *rng,
+                            fn_path_counters *counters)
 {
     const fn_rgb black = fn_rgb3(0.0f, 0.0f, 0.0f);
     float uc = fn_rng_float(rng), u1 = fn_rng_float(rng), u2 = fn_rng_float(rng);
@@ -109,5 +111,5 @@ static fn_rgb direct_radiance(const fn_integrator *integ, const fn_scene *scene,
 }
 
 const fn_integrator_algo fn_integrator_direct = {
-    "direct", "one bounce of direct light: light and BSDF sampling combined by MIS, emitters seen directly",
+    "direct", "emission plus one bounce of direct light, light and BSDF sampling by MIS",
     direct_radiance, {{0}}, NULL, NULL};

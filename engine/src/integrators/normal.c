@@ -17,4 +17,4 @@ static fn_rgb normal_radiance(const fn_integrator *integ, const fn_scene *scene,
 }
 
 const fn_integrator_algo fn_integrator_normal = {
-    "normal", "geometric normal at the first hit as colour, (n + 1) / 2", normal_radiance, {{0}}, NULL, NULL};
+    "normal", "geometric normal as colour, (n + 1) / 2", normal_radiance, {{0}}, NULL, NULL};

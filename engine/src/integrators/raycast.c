@@ -28,5 +28,5 @@ static fn_rgb raycast_radiance(const fn_integrator *integ, const fn_scene *scene
 }
 
 const fn_integrator_algo fn_integrator_raycast = {
-    "raycast", "first hit only: point and spot lights with shadow rays (hard shadows), emitters seen directly",
+    "raycast", "first hit lit by point and spot lights, hard shadows by shadow rays",
     raycast_radiance, {{0}}, NULL, NULL};

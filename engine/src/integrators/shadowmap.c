@@ -271,7 +271,8 @@ static fn_status prepare(fn_context *ctx, fn_integrator *integ, const fn_scene *
         total_bytes += (unsigned long long)m->nfaces * face_texels * sizeof(float);
         if (total_bytes > MAX_MAP_BYTES) {
             release_state(s);
-            return fn_fail(ctx, FN_ERROR_INPUT, "shadowmap: maps of resolution %u for this scene's lights need over %llu MiB",
+            return fn_fail(ctx, FN_ERROR_INPUT,
+                           "shadowmap: maps of resolution %u for this scene's lights need over %llu MiB",
                            (unsigned)res_param, MAX_MAP_BYTES >> 20);
         }
         m->depth = malloc((size_t)m->nfaces * face_texels * sizeof(float));
@@ -352,12 +353,13 @@ static fn_rgb shadowmap_radiance(const fn_integrator *integ, const fn_scene *sce
     if (integ->max_depth == 0) {
         return le;
     }
-    return fn_rgb_add(le, fn_delta_lights_direct(scene, accel, &sp, &sh, mat, wo, map_visibility, integ->state, counters));
+    fn_rgb direct = fn_delta_lights_direct(scene, accel, &sp, &sh, mat, wo, map_visibility, integ->state, counters);
+    return fn_rgb_add(le, direct);
 }
 
 const fn_integrator_algo fn_integrator_shadowmap = {
     "shadowmap",
-    "raycast's lighting with visibility from depth maps rasterized from each point/spot light (cube or cone map)",
+    "raycast with shadow maps (--set resolution=N, bias=WORLD_UNITS, pcf=RADIUS)",
     shadowmap_radiance,
     {{"resolution", 1024, 8, 16384, "texels across one map face"},
      {"bias", 0.01, 0, INFINITY, "depth bias in world units along the light's view axis"},

@@ -38,7 +38,8 @@ static fn_rgb trace(const fn_integrator *integ, const fn_scene *scene, const fn_
         return radiance;
     }
     if (!fn_material_is_specular(mat)) {
-        fn_rgb direct = fn_delta_lights_direct(scene, accel, &sp, &sh, mat, wo, fn_shadow_ray_visibility, NULL, counters);
+        fn_rgb direct =
+            fn_delta_lights_direct(scene, accel, &sp, &sh, mat, wo, fn_shadow_ray_visibility, NULL, counters);
         return fn_rgb_add(radiance, direct);
     }
     fn_bsdf_sample lobes[2];
@@ -71,5 +72,5 @@ static fn_rgb whitted_radiance(const fn_integrator *integ, const fn_scene *scene
 }
 
 const fn_integrator_algo fn_integrator_whitted = {
-    "whitted", "recursive perfect reflection and refraction (Fresnel), point/spot lights with shadow rays elsewhere",
+    "whitted", "recursive mirror reflection and Fresnel refraction, raycast's light elsewhere",
     whitted_radiance, {{0}}, NULL, NULL};
