@@ -384,6 +384,29 @@ static void test_shadowmap_equals_raycast_away_from_edges(void **state)
     }
 }
 
+/* A spot wider than 120 degrees gets a cube map instead of one perspective map: the same agreement. */
+static void test_shadowmap_wide_spot_uses_cube_map(void **state)
+{
+    (void)state;
+    world w = world_begin();
+    uint32_t m = test_add_material(w.scene, w.ctx, (fn_material_desc){.model = "diffuse", .albedo = fn_rgb3(1, 1, 1)});
+    add_square_z(&w, 3.0f, 0.0f, true, m);
+    fn_sphere s = {fn_v3(0.6f, 0.4f, 0.5f), 0.3f};
+    assert_int_equal(fn_scene_add_sphere(w.scene, &s, m), FN_OK);
+    add_light(&w, (fn_light_desc){.kind = FN_LIGHT_SPOT, .position = fn_v3(0.2f, 0.1f, 1.5f),
+                                  .direction = fn_v3(0, 0, -1), .intensity = fn_rgb3(3, 3, 3), .spot_size = 150.0f,
+                                  .spot_blend = 0.1f});
+    world_commit(&w);
+    vis_image im = render_visibility(&w, 48, 1024, 0.01, 0);
+    vis_counts c = count_visibility(&im, 2);
+    print_message("wide spot: %d lit, %d shadowed, %d interior, %d interior mismatches\n", c.lit_pixels,
+                  c.shadowed_pixels, c.interior_pixels, c.interior_mismatches);
+    assert_true(c.shadowed_pixels > 20 && c.lit_pixels > 400 && c.interior_pixels > 400);
+    assert_int_equal(c.interior_mismatches, 0);
+    vis_release(&im);
+    world_end(&w);
+}
+
 /* Zero bias: the map's own texel-centre depth of a sloped floor lies in front of the receiver at
  * about half its points, which then shadow themselves (acne); the default bias removes it. */
 static void test_shadowmap_acne_without_bias(void **state)
@@ -841,6 +864,7 @@ int main(void)
         cmocka_unit_test(test_raycast_point_light_over_lambert_plane),
         cmocka_unit_test(test_raycast_spot_light_and_emitter),
         cmocka_unit_test(test_shadowmap_equals_raycast_away_from_edges),
+        cmocka_unit_test(test_shadowmap_wide_spot_uses_cube_map),
         cmocka_unit_test(test_shadowmap_acne_without_bias),
         cmocka_unit_test(test_shadowmap_peter_panning_with_huge_bias),
         cmocka_unit_test(test_shadowmap_pcf),
