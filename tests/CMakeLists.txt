@@ -63,3 +63,7 @@ if(NOT FURNACE_SANITIZE)
            --out ${CMAKE_CURRENT_BINARY_DIR}/harness_gate/run --history ${CMAKE_CURRENT_BINARY_DIR}/harness_gate/history.sqlite)
   set_tests_properties(harness_gate PROPERTIES LABELS "gate;harness" TIMEOUT 600)
 endif()
+furnace_unit_test(test_integrators)
+add_test(NAME cli_integrators COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_integrators.sh
+         $<TARGET_FILE:furnace> ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/cli_integrators)
+set_tests_properties(cli_integrators PROPERTIES LABELS cli)
