@@ -32,6 +32,13 @@ pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(LIBCRYPTO REQUIRED IMPORTED_TARGET libcrypto)
+# MPI for renders split over processes and hosts: on when found; the plain build has none of it.
+find_package(MPI COMPONENTS C QUIET)
+option(FURNACE_MPI "Build furnace render with MPI (mpirun -np N furnace render ...)" ${MPI_C_FOUND})
+if(FURNACE_MPI AND NOT MPI_C_FOUND)
+  message(FATAL_ERROR "FURNACE_MPI is on but no MPI was found (Debian: libopenmpi-dev openmpi-bin)")
+endif()
+message(STATUS "furnace: MPI ${FURNACE_MPI}")
 
 enable_testing()
 add_subdirectory(engine)

@@ -33,6 +33,8 @@ add_library(furnace_engine STATIC
   src/integrators/integrator.c
   src/integrators/path.c
   src/render/render.c
+  src/render/sample_tree.c
+  src/render/checkpoint.c
   src/procedural/procedural.c
   src/bench/accel_bench.c
   src/image/film.c
@@ -50,3 +52,9 @@ add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c cli/cmd_trace
 target_link_libraries(furnace PRIVATE furnace_engine)
 target_include_directories(furnace PRIVATE cli)
 set_target_properties(furnace PROPERTIES LINKER_LANGUAGE CXX RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# Renders split over MPI ranks (docs/distributed.md): only this file sees MPI.
+if(FURNACE_MPI)
+  target_sources(furnace PRIVATE cli/mpi_render.c)
+  target_compile_definitions(furnace PRIVATE FURNACE_MPI)
+  target_link_libraries(furnace PRIVATE MPI::MPI_C)
+endif()

@@ -42,3 +42,6 @@ set_tests_properties(cli_bench PROPERTIES LABELS cli)
 add_test(NAME cli_trace COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_trace.sh
          $<TARGET_FILE:furnace> ${CMAKE_CURRENT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/cli_trace)
 set_tests_properties(cli_trace PROPERTIES LABELS cli)
+add_test(NAME cli_checkpoint COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_checkpoint.sh
+         $<TARGET_FILE:furnace> ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/cli_checkpoint)
+set_tests_properties(cli_checkpoint PROPERTIES LABELS cli)

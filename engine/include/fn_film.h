@@ -23,6 +23,18 @@ const double *fn_film_sums(const fn_film *film, uint32_t x, uint32_t y);
 const double *fn_film_sums_sq(const fn_film *film, uint32_t x, uint32_t y);
 uint64_t fn_film_count(const fn_film *film, uint32_t x, uint32_t y);
 
+/* Adds one pixel's sums, sums of squares and count (what fn_render does per pixel). */
+void fn_film_add_pixel(fn_film *film, uint32_t x, uint32_t y, const double sums[3], const double sums_sq[3],
+                       uint64_t count);
+/* dst += src, pixel by pixel; the sizes must be equal. */
+fn_status fn_film_add_film(fn_context *ctx, fn_film *dst, const fn_film *src);
+
+/* The raw accumulator arrays, row-major from the top row: 3 sums, 3 sums of squares and 1 count per
+ * pixel. For checkpoints and for moving films between processes. */
+double *fn_film_sums_data(fn_film *film);
+double *fn_film_sums_sq_data(fn_film *film);
+uint64_t *fn_film_counts_data(fn_film *film);
+
 fn_rgb fn_film_mean(const fn_film *film, uint32_t x, uint32_t y);
 fn_rgb fn_film_variance_of_mean(const fn_film *film, uint32_t x, uint32_t y);
 /* The mean over all pixels of each channel. */

@@ -41,7 +41,7 @@ static furnace_result render_furnace(const char *accel_name, uint32_t max_depth,
     fn_integrator_set_max_depth(integ, max_depth);
     fn_integrator_set_fault(integ, fault);
     assert_int_equal(fn_film_create(ctx, 16, 16, &film), FN_OK);
-    fn_render_settings rs = {NULL, 64, 0, 42, 0, NULL, NULL};
+    fn_render_settings rs = {.spp = 64, .seed = 42};
     fn_render_stats stats;
     assert_int_equal(fn_render(ctx, scene, accel, integ, &rs, film, &stats), FN_OK);
     assert_int_equal(stats.nonfinite, 0);

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "fn_render.h"
+#include "fn_sample_tree.h"
 
 typedef struct setup {
     fn_context *ctx;
@@ -51,7 +52,7 @@ static fn_film *render(setup *s, const char *accel_name, int threads, uint64_t f
     if (!film) {
         assert_int_equal(fn_film_create(s->ctx, 40, 40, &film), FN_OK);
     }
-    fn_render_settings rs = {&s->cam, spp, first, 1234, threads, NULL, NULL};
+    fn_render_settings rs = {.camera = &s->cam, .spp = spp, .first_sample = first, .seed = 1234, .threads = threads};
     fn_render_stats stats;
     assert_int_equal(fn_render(s->ctx, s->scene, accel, integ, &rs, film, &stats), FN_OK);
     assert_int_equal(stats.samples + stats.nonfinite, 40ull * 40ull * spp);
@@ -128,15 +129,32 @@ static void test_embree_statistically_equal(void **state)
     fn_film_release(b);
 }
 
+/* The samples split at any points, each part rendered as its aligned blocks (as MPI ranks do) and
+ * reduced in index order, give the film of one render of the whole range, bit for bit. */
 static void test_split_sample_range_identical(void **state)
 {
     setup *s = *state;
-    fn_film *whole = render(s, "bvh", 2, 0, 6, NULL);
-    fn_film *parts = render(s, "bvh", 1, 0, 2, NULL);
-    render(s, "bvh", 2, 2, 4, parts);
-    assert_films_identical(whole, parts);
+    fn_film *whole = render(s, "bvh", 2, 0, 7, NULL);
+    const uint64_t cuts[][4] = {{0, 3, 7, 7}, {0, 1, 2, 7}, {0, 2, 5, 7}, {0, 7, 7, 7}};
+    for (size_t k = 0; k < sizeof cuts / sizeof cuts[0]; ++k) {
+        fn_film_reducer *r;
+        assert_int_equal(fn_film_reducer_create(s->ctx, 40, 40, 0, &r), FN_OK);
+        for (int part = 0; part < 3; ++part) {
+            fn_sample_block blocks[FN_SAMPLE_BLOCKS_MAX];
+            size_t n = fn_sample_blocks(cuts[k][part], cuts[k][part + 1] - cuts[k][part], blocks);
+            for (size_t b = 0; b < n; ++b) {
+                fn_film *f = render(s, "bvh", 1 + (int)b % 2, blocks[b].first, 1u << blocks[b].level, NULL);
+                assert_int_equal(fn_film_reducer_push(s->ctx, r, blocks[b], f), FN_OK);
+            }
+        }
+        fn_film *parts;
+        assert_int_equal(fn_film_create(s->ctx, 40, 40, &parts), FN_OK);
+        assert_int_equal(fn_film_reducer_finish(s->ctx, r, parts), FN_OK);
+        assert_films_identical(whole, parts);
+        fn_film_release(parts);
+        fn_film_reducer_release(r);
+    }
     fn_film_release(whole);
-    fn_film_release(parts);
 }
 
 static void test_seed_changes_image(void **state)
@@ -166,7 +184,7 @@ static void test_bad_settings(void **state)
     assert_int_equal(fn_accel_build(accel, fn_scene_prims(s->scene)), FN_OK);
     assert_int_equal(fn_integrator_create(s->ctx, "path", &integ), FN_OK);
     assert_int_equal(fn_film_create(s->ctx, 41, 40, &film), FN_OK);
-    fn_render_settings rs = {&s->cam, 1, 0, 0, 1, NULL, NULL};
+    fn_render_settings rs = {.camera = &s->cam, .spp = 1, .threads = 1};
     assert_int_equal(fn_render(s->ctx, s->scene, accel, integ, &rs, film, NULL), FN_ERROR_INPUT);
     assert_non_null(strstr(fn_context_error(s->ctx), "camera is 40x40 but the film is 41x40"));
     fn_film_release(film);

@@ -88,6 +88,38 @@ void fn_film_add_sample(fn_film *film, uint32_t x, uint32_t y, fn_rgb value)
     film->counts[i]++;
 }
 
+void fn_film_add_pixel(fn_film *film, uint32_t x, uint32_t y, const double sums[3], const double sums_sq[3],
+                       uint64_t count)
+{
+    size_t i = pixel_index(film, x, y);
+    for (int c = 0; c < 3; c++) {
+        film->sums[3 * i + c] += sums[c];
+        film->sums_sq[3 * i + c] += sums_sq[c];
+    }
+    film->counts[i] += count;
+}
+
+fn_status fn_film_add_film(fn_context *ctx, fn_film *dst, const fn_film *src)
+{
+    if (dst->width != src->width || dst->height != src->height) {
+        return fn_fail(ctx, FN_ERROR_INPUT, "film: cannot add a %ux%u film to a %ux%u one", src->width,
+                       src->height, dst->width, dst->height);
+    }
+    size_t npixels = (size_t)dst->width * dst->height;
+    for (size_t i = 0; i < 3 * npixels; i++) {
+        dst->sums[i] += src->sums[i];
+        dst->sums_sq[i] += src->sums_sq[i];
+    }
+    for (size_t i = 0; i < npixels; i++) {
+        dst->counts[i] += src->counts[i];
+    }
+    return FN_OK;
+}
+
+double *fn_film_sums_data(fn_film *film) { return film->sums; }
+double *fn_film_sums_sq_data(fn_film *film) { return film->sums_sq; }
+uint64_t *fn_film_counts_data(fn_film *film) { return film->counts; }
+
 const double *fn_film_sums(const fn_film *film, uint32_t x, uint32_t y)
 {
     return &film->sums[3 * pixel_index(film, x, y)];

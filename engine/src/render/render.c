@@ -1,12 +1,14 @@
-/* The renderer: 16 x 16 tiles over OpenMP threads, per-sample random streams, per-pixel sums in
- * sample order. */
+/* The renderer: 16 x 16 tiles over OpenMP threads, per-sample random streams, per-pixel tree sums
+ * over the sample indices (sample_tree.h). */
 #include <math.h>
 #include <omp.h>
 #include <time.h>
 
 #include "fn_render.h"
+#include "fn_sample_tree.h"
+#include "render/sample_tree.h"
 
-#define TILE 16
+#define TILE FN_RENDER_TILE
 
 static double now_seconds(void)
 {
@@ -16,6 +18,71 @@ static double now_seconds(void)
 }
 
 static bool rgb_is_finite(fn_rgb c) { return isfinite(c.r) && isfinite(c.g) && isfinite(c.b); }
+
+uint32_t fn_render_tile_count(uint32_t width, uint32_t height)
+{
+    return ((width + TILE - 1) / TILE) * ((height + TILE - 1) / TILE);
+}
+
+uint32_t fn_render_tile_of_pixel(uint32_t width, uint32_t x, uint32_t y)
+{
+    return (y / TILE) * ((width + TILE - 1) / TILE) + x / TILE;
+}
+
+/* One node of a pixel's tree: the sums of an aligned block of its samples. */
+typedef struct tree_node {
+    double sum[3], sum_sq[3];
+    uint64_t count;
+    uint64_t first;
+    uint32_t level;
+} tree_node;
+
+typedef struct pixel_tree {
+    size_t depth;
+    tree_node stack[FN_SAMPLE_BLOCKS_MAX + 1];
+} pixel_tree;
+
+/* Pushes the leaf of sample s (consecutive s from one range), carrying like a binary counter. */
+static void tree_push_leaf(pixel_tree *t, uint64_t s, fn_rgb value, bool finite)
+{
+    tree_node node = {.count = finite ? 1 : 0, .first = s, .level = 0};
+    if (finite) {
+        double v[3] = {fn_tree_leaf(value.r), fn_tree_leaf(value.g), fn_tree_leaf(value.b)};
+        for (int c = 0; c < 3; c++) {
+            node.sum[c] = v[c];
+            node.sum_sq[c] = v[c] * v[c];
+        }
+    } /* a left-out sample is an empty leaf (+0.0, count 0), so the tree's shape never changes */
+    while (t->depth > 0 && fn_tree_siblings(t->stack[t->depth - 1].first, t->stack[t->depth - 1].level, node.level)) {
+        tree_node *left = &t->stack[--t->depth];
+        for (int c = 0; c < 3; c++) {
+            node.sum[c] = left->sum[c] + node.sum[c];
+            node.sum_sq[c] = left->sum_sq[c] + node.sum_sq[c];
+        }
+        node.count += left->count;
+        node.first = left->first;
+        node.level = left->level + 1;
+    }
+    t->stack[t->depth++] = node;
+}
+
+/* The maximal blocks left on the stack, summed right to left (as fn_film_reducer_finish). */
+static tree_node tree_fold(const pixel_tree *t)
+{
+    if (t->depth == 0) {
+        return (tree_node){.count = 0};
+    }
+    tree_node acc = t->stack[t->depth - 1];
+    for (size_t i = t->depth - 1; i-- > 0;) {
+        const tree_node *left = &t->stack[i];
+        for (int c = 0; c < 3; c++) {
+            acc.sum[c] = left->sum[c] + acc.sum[c];
+            acc.sum_sq[c] = left->sum_sq[c] + acc.sum_sq[c];
+        }
+        acc.count += left->count;
+    }
+    return acc;
+}
 
 fn_status fn_render(fn_context *ctx, const fn_scene *scene, const fn_accel *accel, const fn_integrator *integ,
                     const fn_render_settings *settings, fn_film *film, fn_render_stats *stats)
@@ -29,24 +96,40 @@ fn_status fn_render(fn_context *ctx, const fn_scene *scene, const fn_accel *acce
     if (settings->spp == 0) {
         return fn_fail(ctx, FN_ERROR_INPUT, "spp must be positive");
     }
+    if (settings->first_sample > UINT64_MAX - settings->spp) {
+        return fn_fail(ctx, FN_ERROR_INPUT, "sample range does not fit in 64 bits");
+    }
     if (settings->threads < 0) {
         return fn_fail(ctx, FN_ERROR_INPUT, "threads must be positive (or 0 for all)");
     }
-    uint32_t tiles_x = (width + TILE - 1) / TILE, tiles_y = (height + TILE - 1) / TILE;
-    int64_t ntiles = (int64_t)tiles_x * tiles_y;
+    uint32_t tiles_x = (width + TILE - 1) / TILE;
+    int64_t ntiles = fn_render_tile_count(width, height);
     int threads = settings->threads > 0 ? settings->threads : omp_get_max_threads();
     uint64_t rays = 0, samples = 0, nonfinite = 0;
-    int64_t tiles_done = 0;
+    int64_t tiles_done = 0, tiles_todo = 0;
+    for (int64_t tile = 0; tile < ntiles; ++tile) {
+        tiles_todo += !(settings->skip_tiles && settings->skip_tiles[tile]);
+    }
+    bool stop = false;
     double start = now_seconds(), last_report = start;
 
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads) reduction(+ : samples, nonfinite)
     for (int64_t tile = 0; tile < ntiles; ++tile) {
+        bool stopping;
+#pragma omp atomic read
+        stopping = stop;
+        if (stopping || (settings->skip_tiles && settings->skip_tiles[tile])) {
+            continue;
+        }
         uint32_t x0 = (uint32_t)(tile % tiles_x) * TILE, y0 = (uint32_t)(tile / tiles_x) * TILE;
         uint32_t x1 = x0 + TILE < width ? x0 + TILE : width, y1 = y0 + TILE < height ? y0 + TILE : height;
         fn_path_counters counters = {0};
+        fn_tile_stats ts = {0};
+        pixel_tree tree;
         for (uint32_t y = y0; y < y1; ++y) {
             for (uint32_t x = x0; x < x1; ++x) {
                 uint64_t pixel = (uint64_t)y * width + x;
+                tree.depth = 0;
                 for (uint64_t s = settings->first_sample; s < settings->first_sample + settings->spp; ++s) {
                     fn_rng rng = fn_rng_for_sample(settings->seed, pixel, s);
                     float jx = fn_rng_float(&rng), jy = fn_rng_float(&rng);
@@ -54,28 +137,39 @@ fn_status fn_render(fn_context *ctx, const fn_scene *scene, const fn_accel *acce
                     fn_rgb value = fn_integrator_radiance(integ, scene, accel, &ray, &rng, &counters);
                     /* Never clamp; but a NaN or infinity would poison the pixel, so it is counted
                      * and left out. */
-                    if (rgb_is_finite(value)) {
-                        fn_film_add_sample(film, x, y, value);
-                        samples++;
-                    } else {
-                        nonfinite++;
-                    }
+                    bool finite = rgb_is_finite(value);
+                    tree_push_leaf(&tree, s, value, finite);
+                    ts.samples += finite;
+                    ts.nonfinite += !finite;
                 }
+                tree_node sum = tree_fold(&tree);
+                fn_film_add_pixel(film, x, y, sum.sum, sum.sum_sq, sum.count);
             }
         }
+        ts.rays = counters.rays;
+        samples += ts.samples;
+        nonfinite += ts.nonfinite;
         int64_t done;
 #pragma omp atomic
         rays += counters.rays;
 #pragma omp atomic capture
         done = ++tiles_done;
+        if (settings->tile_done) {
+#pragma omp critical(fn_render_tile_done)
+            if (!settings->tile_done(settings->tile_done_user, (uint32_t)tile, &ts)) {
+#pragma omp atomic write
+                stop = true;
+            }
+        }
         if (settings->progress && omp_get_thread_num() == 0) {
             double t = now_seconds();
-            if (t - last_report >= 0.25 || done == ntiles) {
+            if (t - last_report >= 0.25 || done == tiles_todo) {
                 uint64_t rays_now;
 #pragma omp atomic read
                 rays_now = rays;
                 last_report = t;
-                settings->progress(settings->progress_user, (double)done / (double)ntiles, t - start, rays_now);
+                settings->progress(settings->progress_user, (double)done / (double)tiles_todo, t - start,
+                                   rays_now);
             }
         }
     }
@@ -84,6 +178,7 @@ fn_status fn_render(fn_context *ctx, const fn_scene *scene, const fn_accel *acce
         stats->rays = rays;
         stats->samples = samples;
         stats->nonfinite = nonfinite;
+        stats->stopped = tiles_done < tiles_todo;
     }
     return FN_OK;
 }
