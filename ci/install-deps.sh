@@ -10,6 +10,8 @@ packages=(
     libjansson-dev                        # JSON scenes
     libssl-dev                            # SHA-256 of scene files (libcrypto)
     libcmocka-dev                         # unit tests
+    libopenmpi-dev openmpi-bin            # renders split over MPI ranks (FURNACE_MPI), tests label mpi
+    iproute2                              # ip netns: two "hosts" on one machine for the MPI tests
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -25,6 +25,7 @@ furnace_unit_test(test_accel_kdtree)
 furnace_unit_test(test_accel_grid)
 furnace_unit_test(test_accel_embree)
 furnace_unit_test(test_render)
+furnace_unit_test(test_sample_tree)
 furnace_unit_test(test_furnace)
 furnace_unit_test(test_sampling_chi2)
 furnace_unit_test(test_bsdf_specular)
@@ -45,3 +46,10 @@ set_tests_properties(cli_trace PROPERTIES LABELS cli)
 add_test(NAME cli_checkpoint COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_checkpoint.sh
          $<TARGET_FILE:furnace> ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/cli_checkpoint)
 set_tests_properties(cli_checkpoint PROPERTIES LABELS cli)
+# Renders over MPI ranks (and over network namespaces as hosts, where allowed): label "mpi".
+if(FURNACE_MPI)
+  add_test(NAME mpi_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_mpi_render.sh
+           $<TARGET_FILE:furnace> ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/mpi_render
+           ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(mpi_render PROPERTIES LABELS mpi TIMEOUT 600)
+endif()

@@ -52,7 +52,7 @@ void cmd_render_usage(FILE *out)
             "                         no-surface-cosine, no-rr-division) to show that tests catch it\n"
             "      --test-signal SIG:N[@R]\n"
             "                         testing only: after N finished tiles (on rank R only) send SIG (INT,\n"
-            "                         TERM or KILL) to this process, to test interruptions\n"
+            "                         TERM, KILL or STOP) to this process, to test interruptions\n"
             "\n"
             "Flags override the scene file's settings.\n");
 }
@@ -122,8 +122,11 @@ static bool parse_test_signal(const char *text, render_options *o)
     memcpy(name, text, (size_t)(colon - text));
     name[colon - text] = '\0';
     strcpy(rest, colon + 1);
-    o->test_signal = strcmp(name, "INT") == 0 ? SIGINT : strcmp(name, "TERM") == 0 ? SIGTERM
-                     : strcmp(name, "KILL") == 0 ? SIGKILL : 0;
+    o->test_signal = strcmp(name, "INT") == 0    ? SIGINT
+                     : strcmp(name, "TERM") == 0 ? SIGTERM
+                     : strcmp(name, "KILL") == 0 ? SIGKILL
+                     : strcmp(name, "STOP") == 0 ? SIGSTOP
+                                                 : 0;
     char *at = strchr(rest, '@');
     o->test_signal_rank = -1;
     if (at) {
@@ -396,6 +399,7 @@ int cmd_render(int argc, char **argv)
         return code;
     }
     bool distributed = false;
+    char hosts[1024] = "";
     int rank = 0, nranks = 1, local_ranks = 1;
     char host[256] = "";
 #ifdef FURNACE_MPI
@@ -576,6 +580,7 @@ int cmd_render(int argc, char **argv)
             }
             ok = mpi_reduce_films(&me, job.blocks, films, job.nsegments, cam.width, cam.height, film, &caught_signal);
             mpi_sum_stats(&rs);
+            mpi_hosts(hosts, sizeof hosts);
         } else if (st == FN_OK) {
             fn_context_clear_error(ctx); /* the failing rank reports */
             st = FN_ERROR_INTERNAL;
@@ -624,7 +629,7 @@ int cmd_render(int argc, char **argv)
                rs.seconds, rs.seconds > 0.0 ? (double)rs.samples / rs.seconds : 0.0,
                rs.seconds > 0.0 ? (double)rs.rays / rs.seconds * 1e-6 : 0.0);
         if (distributed) {
-            printf("ranks: %d (samples of every pixel split among them, reduced on rank 0 on %s)\n", nranks, host);
+            printf("ranks: %d, samples of every pixel split among them; hosts: %s\n", nranks, hosts);
         }
         if (tiles_resumed > 0) {
             printf("resumed: %u of %u tiles from the checkpoint (render time counts this run only)\n", tiles_resumed,

@@ -41,9 +41,9 @@ bool mpi_start(int *argc, char ***argv, mpi_ranks *out)
 
 int mpi_first_failure(bool ok)
 {
-    int mine = ok ? INT32_MAX : 0, rank, first;
+    int rank, first;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    mine = ok ? INT32_MAX : rank;
+    int mine = ok ? INT32_MAX : rank;
     MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
     return first == INT32_MAX ? -1 : first;
 }
@@ -197,6 +197,42 @@ bool mpi_broadcast_ok(bool ok)
     int flag = ok ? 1 : 0;
     MPI_Bcast(&flag, 1, MPI_INT, 0, MPI_COMM_WORLD);
     return flag != 0;
+}
+
+void mpi_hosts(char *out, size_t cap)
+{
+    int rank, nranks;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &nranks);
+    char mine[MPI_MAX_PROCESSOR_NAME] = "";
+    int len = 0;
+    MPI_Get_processor_name(mine, &len);
+    char *all = rank == 0 ? calloc((size_t)nranks, MPI_MAX_PROCESSOR_NAME) : NULL;
+    if (rank == 0 && !all) {
+        snprintf(out, cap, "(out of memory)");
+    }
+    MPI_Gather(mine, MPI_MAX_PROCESSOR_NAME, MPI_CHAR, all, MPI_MAX_PROCESSOR_NAME, MPI_CHAR, 0, MPI_COMM_WORLD);
+    if (rank != 0 || !all) {
+        free(all);
+        return;
+    }
+    size_t used = 0;
+    out[0] = '\0';
+    for (int r = 0; r < nranks;) {
+        const char *h = all + (size_t)r * MPI_MAX_PROCESSOR_NAME;
+        int last = r;
+        while (last + 1 < nranks && strcmp(all + (size_t)(last + 1) * MPI_MAX_PROCESSOR_NAME, h) == 0) {
+            last++;
+        }
+        int n = last == r ? snprintf(out + used, cap - used, "%s%s (rank %d)", used ? ", " : "", h, r)
+                          : snprintf(out + used, cap - used, "%s%s (ranks %d-%d)", used ? ", " : "", h, r, last);
+        if (n < 0 || (size_t)n >= cap - used) {
+            break;
+        }
+        used += (size_t)n;
+        r = last + 1;
+    }
+    free(all);
 }
 
 void mpi_finish(void) { MPI_Finalize(); }

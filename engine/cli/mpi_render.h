@@ -36,6 +36,8 @@ bool mpi_reduce_films(const mpi_ranks *me, const fn_sample_block *blocks, fn_fil
                       uint32_t width, uint32_t height, fn_film *into, volatile sig_atomic_t *stop);
 /* Rank 0 tells every rank whether the outputs were written (so they may drop their checkpoints). */
 bool mpi_broadcast_ok(bool ok);
+/* On rank 0: "HOST (ranks a-b), ..." of every rank's host, in rank order; collective. */
+void mpi_hosts(char *out, size_t cap);
 void mpi_finish(void);
 
 #endif
