@@ -42,4 +42,5 @@ message(STATUS "furnace: MPI ${FURNACE_MPI}")
 
 enable_testing()
 add_subdirectory(engine)
+add_subdirectory(harness)
 add_subdirectory(tests)

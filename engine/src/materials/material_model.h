@@ -15,7 +15,18 @@ struct fn_material {
     float roughness;
     float ior;
     float exponent;
+    const fn_texture *albedo_texture;
 };
+
+/* The albedo at the shading point (textured or constant); m->albedo bounds it per channel. */
+static inline fn_rgb fn_model_albedo(const fn_material *m, const fn_shading *sh)
+{
+    if (!m->albedo_texture) {
+        return m->albedo;
+    }
+    fn_texture_point at = {sh->p, sh->u, sh->v};
+    return fn_texture_eval(m->albedo_texture, &at);
+}
 
 typedef struct fn_bsdf_model {
     const char *name;
@@ -27,6 +38,7 @@ typedef struct fn_bsdf_model {
     /* Checks the model's parameters and fills defaults; NULL when it has none. On failure writes a
      * message into err. */
     bool (*validate)(fn_material *m, char *err, size_t errlen);
+    bool transmits; /* has a transmission lobe: light passes to the other side */
 } fn_bsdf_model;
 
 extern const fn_bsdf_model fn_model_lambert;

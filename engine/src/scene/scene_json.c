@@ -197,6 +197,67 @@ static fn_status parse_camera(loader *ld, json_t *root)
     return FN_OK;
 }
 
+/* A texture given in place of a colour: {"type": "checker", "scale": s, "colors": [a, b]} or
+ * {"type": "image", "file": "path relative to the scene"}. The scene owns it. */
+static fn_status parse_texture(loader *ld, json_t *t, const char *field, const fn_texture **out)
+{
+    char sub[700];
+    const char *type = NULL;
+    snprintf(sub, sizeof sub, "%s.type", field);
+    fn_status st = get_string(ld, t, "type", sub, true, &type);
+    if (st != FN_OK) {
+        return st;
+    }
+    fn_texture_desc desc = {0};
+    char path[8192];
+    if (strcmp(type, "checker") == 0) {
+        static const char *const keys[] = {"type", "scale", "colors", NULL};
+        st = check_keys(ld, t, field, keys);
+        double scale = 1.0;
+        snprintf(sub, sizeof sub, "%s.scale", field);
+        if (st == FN_OK) st = get_number(ld, t, "scale", sub, false, &scale);
+        if (st == FN_OK && !(scale > 0.0)) st = bad(ld, sub, "must be positive", NULL);
+        json_t *colors = json_object_get(t, "colors");
+        snprintf(sub, sizeof sub, "%s.colors", field);
+        if (st == FN_OK && (!json_is_array(colors) || json_array_size(colors) != 2)) {
+            st = bad(ld, sub, colors ? "expected an array of 2 colours" : "missing", NULL);
+        }
+        for (size_t i = 0; st == FN_OK && i < 2; ++i) {
+            float c[3];
+            char el[720];
+            snprintf(el, sizeof el, "%s[%zu]", sub, i);
+            st = parse_triple(ld, json_array_get(colors, i), el, c);
+            desc.colors[i] = fn_rgb3(c[0], c[1], c[2]);
+        }
+        desc.kind = FN_TEXTURE_CHECKER;
+        desc.scale = (float)scale;
+    } else if (strcmp(type, "image") == 0) {
+        static const char *const keys[] = {"type", "file", NULL};
+        st = check_keys(ld, t, field, keys);
+        const char *file = NULL;
+        snprintf(sub, sizeof sub, "%s.file", field);
+        if (st == FN_OK) st = get_string(ld, t, "file", sub, true, &file);
+        if (st == FN_OK) {
+            snprintf(path, sizeof path, "%s%s%s", file[0] == '/' ? "" : ld->dir, file[0] == '/' ? "" : "/", file);
+        }
+        desc.kind = FN_TEXTURE_IMAGE;
+        desc.file = path;
+    } else {
+        return bad(ld, sub, "unknown texture type (known: checker, image): ", type);
+    }
+    if (st != FN_OK) {
+        return st;
+    }
+    fn_texture *tex;
+    if (fn_texture_create(ld->ctx, &desc, &tex) != FN_OK) {
+        char msg[1024];
+        snprintf(msg, sizeof msg, "%s", fn_context_error(ld->ctx));
+        return fn_fail(ld->ctx, FN_ERROR_INPUT, "%s: %s: %s", ld->file, field, msg);
+    }
+    *out = tex;
+    return fn_scene_add_texture(ld->scene, tex);
+}
+
 /* The keys each material type takes; docs/scene-format.md describes them. */
 typedef struct material_keys {
     const char *type;
@@ -257,7 +318,9 @@ static fn_status parse_material(loader *ld, const char *name, json_t *m)
         }
         snprintf(sub, sizeof sub, "%s.%s", field, key);
         double number = 0.0;
-        if (strcmp(key, "albedo") == 0) {
+        if (strcmp(key, "albedo") == 0 && json_is_object(value)) {
+            st = parse_texture(ld, value, sub, &desc.albedo_texture);
+        } else if (strcmp(key, "albedo") == 0) {
             st = get_rgb(ld, m, key, sub, true, &desc.albedo);
         } else if (strcmp(key, "emission") == 0 || strcmp(key, "radiance") == 0) {
             st = get_rgb(ld, m, key, sub, true, &desc.emission);
@@ -340,8 +403,13 @@ static fn_status parse_polygon(loader *ld, json_t *shape, const char *field, siz
     }
     fn_status st = add_triangle_checked(ld, field, p[0], p[1], p[2], mat);
     if (st == FN_OK && nverts == 4) {
-        /* The quad v0 v1 v2 v3 splits along v0-v2; both halves keep its winding. */
-        st = add_triangle_checked(ld, field, p[0], p[2], p[3], mat);
+        /* The quad v0 v1 v2 v3 splits along v0-v2; both halves keep its winding, and its
+         * texture coordinates run (0, 0), (1, 0), (1, 1), (0, 1) around it. */
+        static const float first[6] = {0, 0, 1, 0, 1, 1}, second[6] = {0, 0, 1, 1, 0, 1};
+        uint32_t n = ld->scene->ntriangles;
+        st = fn_scene_set_triangle_uv(ld->scene, n - 1, first);
+        if (st == FN_OK) st = add_triangle_checked(ld, field, p[0], p[2], p[3], mat);
+        if (st == FN_OK) st = fn_scene_set_triangle_uv(ld->scene, n, second);
     }
     return st;
 }
@@ -428,6 +496,78 @@ static fn_status parse_shapes(loader *ld, json_t *root)
     return FN_OK;
 }
 
+static fn_status parse_light(loader *ld, size_t index, json_t *light)
+{
+    char field[64], sub[600];
+    snprintf(field, sizeof field, "lights[%zu]", index);
+    if (!json_is_object(light)) {
+        return bad(ld, field, "expected an object", NULL);
+    }
+    const char *type = NULL;
+    snprintf(sub, sizeof sub, "%s.type", field);
+    fn_status st = get_string(ld, light, "type", sub, true, &type);
+    if (st != FN_OK) {
+        return st;
+    }
+    fn_light_desc d = {0};
+    if (strcmp(type, "point") == 0 || strcmp(type, "spot") == 0) {
+        static const char *const point_keys[] = {"type", "position", "intensity", "name", NULL};
+        static const char *const spot_keys[] = {"type",      "position",   "intensity", "direction",
+                                                "spot_size", "spot_blend", "name",      NULL};
+        d.kind = type[0] == 'p' ? FN_LIGHT_POINT : FN_LIGHT_SPOT;
+        st = check_keys(ld, light, field, d.kind == FN_LIGHT_POINT ? point_keys : spot_keys);
+        snprintf(sub, sizeof sub, "%s.position", field);
+        if (st == FN_OK) st = get_vec3(ld, light, "position", sub, &d.position);
+        snprintf(sub, sizeof sub, "%s.intensity", field);
+        if (st == FN_OK) st = get_rgb(ld, light, "intensity", sub, true, &d.intensity);
+        if (st == FN_OK && d.kind == FN_LIGHT_SPOT) {
+            double size = 45.0, blend = 0.15; /* Blender's defaults */
+            snprintf(sub, sizeof sub, "%s.direction", field);
+            st = get_vec3(ld, light, "direction", sub, &d.direction);
+            snprintf(sub, sizeof sub, "%s.spot_size", field);
+            if (st == FN_OK) st = get_number(ld, light, "spot_size", sub, false, &size);
+            snprintf(sub, sizeof sub, "%s.spot_blend", field);
+            if (st == FN_OK) st = get_number(ld, light, "spot_blend", sub, false, &blend);
+            d.spot_size = (float)size;
+            d.spot_blend = (float)blend;
+        }
+    } else if (strcmp(type, "environment") == 0) {
+        static const char *const keys[] = {"type", "radiance", "name", NULL};
+        d.kind = FN_LIGHT_ENVIRONMENT;
+        st = check_keys(ld, light, field, keys);
+        snprintf(sub, sizeof sub, "%s.radiance", field);
+        if (st == FN_OK) st = get_rgb(ld, light, "radiance", sub, true, &d.radiance);
+    } else {
+        return bad(ld, sub, "unknown light type (known: point, spot, environment; area lights are emissive "
+                            "materials): ",
+                   type);
+    }
+    if (st == FN_OK && fn_scene_add_light(ld->scene, &d) != FN_OK) {
+        char msg[1024];
+        snprintf(msg, sizeof msg, "%s", fn_context_error(ld->ctx));
+        return fn_fail(ld->ctx, FN_ERROR_INPUT, "%s: %s: %s", ld->file, field, msg);
+    }
+    return st;
+}
+
+static fn_status parse_lights(loader *ld, json_t *root)
+{
+    json_t *lights = json_object_get(root, "lights");
+    if (!lights) {
+        return FN_OK;
+    }
+    if (!json_is_array(lights)) {
+        return bad(ld, "lights", "expected an array", NULL);
+    }
+    for (size_t i = 0; i < json_array_size(lights); ++i) {
+        fn_status st = parse_light(ld, i, json_array_get(lights, i));
+        if (st != FN_OK) {
+            return st;
+        }
+    }
+    return FN_OK;
+}
+
 static fn_status copy_name(loader *ld, json_t *obj, const char *key, const char *field, char *dst, size_t cap)
 {
     const char *s = NULL;
@@ -466,7 +606,7 @@ static fn_status parse_render(loader *ld, json_t *root)
 
 static fn_status parse_root(loader *ld, json_t *root)
 {
-    static const char *const keys[] = {"format", "description", "camera", "materials", "shapes", "render", NULL};
+    static const char *const keys[] = {"format", "description", "camera", "materials", "shapes", "lights", "render", NULL};
     if (!json_is_object(root)) {
         return bad(ld, "(top level)", "expected an object", NULL);
     }
@@ -480,6 +620,7 @@ static fn_status parse_root(loader *ld, json_t *root)
     if (st == FN_OK) st = parse_camera(ld, root);
     if (st == FN_OK) st = parse_materials(ld, root);
     if (st == FN_OK) st = parse_shapes(ld, root);
+    if (st == FN_OK) st = parse_lights(ld, root);
     if (st == FN_OK) st = parse_render(ld, root);
     return st;
 }
