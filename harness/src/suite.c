@@ -327,8 +327,10 @@ static fn_status parse_case(parser *p, json_t *c, json_t *defaults, size_t index
                         *k = base;
                         snprintf(k->integrator, sizeof k->integrator, "%s", json_string_value(in));
                         snprintf(k->accel, sizeof k->accel, "%s", json_string_value(ac));
-                        snprintf(k->name, sizeof k->name, "%s%s%s/%s/%s", label, label[0] ? ":" : "",
-                                 base.scene_label, k->integrator, k->accel);
+                        /* the return value is checked so GCC's -Wformat-truncation (Debug builds) accepts a cut name */
+                        int len = snprintf(k->name, sizeof k->name, "%s%s%s/%s/%s", label, label[0] ? ":" : "",
+                                           base.scene_label, k->integrator, k->accel);
+                        (void)(len < 0 || (size_t)len >= sizeof k->name);
                     }
                 }
             }
