@@ -13,6 +13,8 @@ packages=(
     libsqlite3-dev sqlite3                # the harness's results history (and a shell to query it)
     gnuplot-nox                           # the harness's plots (SVG)
     chromium                              # the test that opens a report in a headless browser
+    libopenmpi-dev openmpi-bin            # renders split over MPI ranks (FURNACE_MPI), tests label mpi
+    iproute2                              # ip netns: two "hosts" on one machine for the MPI tests
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -54,7 +54,7 @@ static fn_status render_film(fn_context *ctx, const fn_scene *scene, const fn_ac
     if (st != FN_OK) {
         return st;
     }
-    fn_render_settings r = {cam, spp, first, seed, threads, NULL, NULL};
+    fn_render_settings r = {.camera = cam, .spp = spp, .first_sample = first, .seed = seed, .threads = threads};
     st = fn_render(ctx, scene, accel, integ, &r, *film, rs);
     if (st != FN_OK) {
         fn_film_release(*film);

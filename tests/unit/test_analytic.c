@@ -53,7 +53,7 @@ static measured render_mean(fn_context *ctx, fn_scene *scene, const char *accel_
     assert_int_equal(fn_integrator_prepare(ctx, integ, scene, accel), FN_OK);
     const fn_camera *cam = fn_scene_camera(scene);
     assert_int_equal(fn_film_create(ctx, cam->width, cam->height, &film), FN_OK);
-    fn_render_settings rs = {NULL, spp, 0, 7, 0, NULL, NULL};
+    fn_render_settings rs = {.spp = spp, .seed = 7};
     fn_render_stats stats;
     assert_int_equal(fn_render(ctx, scene, accel, integ, &rs, film, &stats), FN_OK);
     assert_int_equal(stats.nonfinite, 0);
