@@ -482,7 +482,7 @@ static void test_shadowmap_threads_identical(void **state)
     const fn_camera *c = fn_scene_camera(w.scene);
     fn_camera cam;
     assert_int_equal(fn_camera_init(w.ctx, &cam, c->eye, c->target, c->up, c->vfov_degrees, 24, 24), FN_OK);
-    fn_render_settings rs = {&cam, 2, 0, 5, 1, NULL, NULL};
+    fn_render_settings rs = {.camera = &cam, .spp = 2, .seed = 5, .threads = 1};
     fn_render_stats stats;
     /* unprepared: refused */
     assert_int_equal(fn_film_create(w.ctx, 24, 24, &films[0]), FN_OK);
@@ -748,7 +748,7 @@ static void test_direct_equals_one_bounce_path(void **state)
             fn_integrator *integ = make_integrator(ws, names[k], 1);
             fn_film *film;
             assert_int_equal(fn_film_create(ws->ctx, size, size, &film), FN_OK);
-            fn_render_settings rs = {&cam, spp, (uint64_t)k * spp, 99, 0, NULL, NULL};
+            fn_render_settings rs = {.camera = &cam, .spp = spp, .first_sample = (uint64_t)k * spp, .seed = 99};
             fn_render_stats stats;
             assert_int_equal(fn_render(ws->ctx, ws->scene, ws->accel, integ, &rs, film, &stats), FN_OK);
             assert_int_equal(stats.nonfinite, 0);

@@ -44,7 +44,7 @@ static variant_render render(fn_context *ctx, const fn_scene *scene, const fn_ac
     fn_integrator_set_fault(integ, fault);
     assert_int_equal(fn_integrator_prepare(ctx, integ, scene, accel), FN_OK);
     assert_int_equal(fn_film_create(ctx, SIZE, SIZE, &film), FN_OK);
-    fn_render_settings rs = {&cam, spp, 0, 11, 0, NULL, NULL};
+    fn_render_settings rs = {.camera = &cam, .spp = spp, .seed = 11};
     fn_render_stats stats;
     assert_int_equal(fn_render(ctx, scene, accel, integ, &rs, film, &stats), FN_OK);
     assert_int_equal(stats.nonfinite, 0);
