@@ -20,6 +20,13 @@ add_library(furnace_engine STATIC
   src/scene/scene_json.c
   src/scene/mesh_import.c
   src/scene/file_hash.c
+  src/scene/scene_json_shapes.c
+  src/curves/curve.c
+  src/curves/bezier.c
+  src/curves/bspline.c
+  src/curves/nurbs.c
+  src/mesh/mesh.c
+  src/mesh/mesh_io.c
   src/accel/accel.c
   src/accel/brute.c
   src/accel/bvh_binary.c

@@ -29,6 +29,7 @@ furnace_unit_test(test_furnace)
 furnace_unit_test(test_sampling_chi2)
 furnace_unit_test(test_bsdf_specular)
 furnace_unit_test(test_bsdf_ggx)
+furnace_unit_test(test_curves)
 
 # Command-line behaviour: exit codes, messages, no partial output.
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_errors.sh
@@ -42,3 +43,7 @@ set_tests_properties(cli_bench PROPERTIES LABELS cli)
 add_test(NAME cli_trace COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_trace.sh
          $<TARGET_FILE:furnace> ${CMAKE_CURRENT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/cli_trace)
 set_tests_properties(cli_trace PROPERTIES LABELS cli)
+add_test(NAME cli_geometry COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_geometry.sh
+         $<TARGET_FILE:furnace> ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_SOURCE_DIR}/data
+         ${CMAKE_CURRENT_BINARY_DIR}/cli_geometry)
+set_tests_properties(cli_geometry PROPERTIES LABELS cli)

@@ -10,6 +10,7 @@
 #include "file_hash.h"
 #include "mesh_import.h"
 #include "scene_impl.h"
+#include "scene_json_shapes.h"
 
 #define FN_SCENE_FORMAT 1
 #define FN_SCENE_MAX_BYTES (256u << 20)
@@ -366,6 +367,12 @@ static fn_status parse_shape(loader *ld, size_t index, json_t *shape)
         return bad(ld, sub, "no material of that name: ", matname);
     }
     uint32_t mat = (uint32_t)json_integer_value(id);
+    bool handled = false;
+    const fn_shape_source src = {ld->ctx, ld->scene, ld->file, ld->dir};
+    st = fn_scene_json_extra_shape(&src, type, shape, field, mat, &handled);
+    if (handled || st != FN_OK) {
+        return st;
+    }
     if (strcmp(type, "triangle") == 0 || strcmp(type, "quad") == 0) {
         static const char *const keys[] = {"type", "material", "vertices", "name", NULL};
         st = check_keys(ld, shape, field, keys);
@@ -407,7 +414,7 @@ static fn_status parse_shape(loader *ld, size_t index, json_t *shape)
         return fn_mesh_import(ld->scene, path, label, mat);
     }
     snprintf(sub, sizeof sub, "%s.type", field);
-    return bad(ld, sub, "unknown shape type (known: mesh, triangle, quad, sphere): ", type);
+    return bad(ld, sub, "unknown shape type (known: mesh, triangle, quad, sphere, " FN_SCENE_JSON_EXTRA_SHAPE_TYPES "): ", type);
 }
 
 static fn_status parse_shapes(loader *ld, json_t *root)
