@@ -25,6 +25,7 @@ add_library(furnace_engine STATIC
   src/curves/bezier.c
   src/curves/bspline.c
   src/curves/nurbs.c
+  src/curves/patch.c
   src/mesh/mesh.c
   src/mesh/mesh_io.c
   src/accel/accel.c

@@ -30,6 +30,7 @@ furnace_unit_test(test_sampling_chi2)
 furnace_unit_test(test_bsdf_specular)
 furnace_unit_test(test_bsdf_ggx)
 furnace_unit_test(test_curves)
+furnace_unit_test(test_patches)
 
 # Command-line behaviour: exit codes, messages, no partial output.
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_errors.sh

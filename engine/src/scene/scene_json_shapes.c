@@ -5,6 +5,7 @@
 
 #include "fn_curve.h"
 #include "fn_mesh.h"
+#include "fn_patch.h"
 #include "scene_json_shapes.h"
 
 static fn_status bad(const fn_shape_source *src, const char *field, const char *what, const char *detail)
@@ -206,10 +207,19 @@ static fn_status with_field(const fn_shape_source *src, const char *field, fn_st
     return fn_fail(src->ctx, st == FN_ERROR_UNKNOWN_NAME ? FN_ERROR_INPUT : st, "%s: %s: %s", src->file, field, msg);
 }
 
+/* The optional "transform" (parsed below). */
+typedef struct transform {
+    double m[3][3]; /* rotation times scale */
+    double n[3][3]; /* for normals: the inverse transpose, up to a positive factor */
+    double t[3];
+} transform;
+static fn_status parse_transform(const fn_shape_source *src, json_t *shape, const char *field, transform *tf);
+static void apply_transform(const transform *tf, fn_mesh *m);
+
 static fn_status parse_curve(const fn_shape_source *src, json_t *shape, const char *field, uint32_t material)
 {
     static const char *const keys[] = {"type", "material", "name", "kind", "points", "degree", "knots", "clamped",
-                                       "weights", "radius", "segments", "sides", NULL};
+                                       "weights", "radius", "segments", "sides", "transform", NULL};
     fn_status st = check_keys(src, shape, field, keys);
     if (st != FN_OK) {
         return st;
@@ -251,13 +261,166 @@ static fn_status parse_curve(const fn_shape_source *src, json_t *shape, const ch
     fn_curve *curve = NULL;
     fn_mesh *tube = NULL;
     if (st == FN_OK) st = with_field(src, field, fn_curve_create(src->ctx, &desc, &curve));
+    transform tf;
+    if (st == FN_OK) st = parse_transform(src, shape, field, &tf);
     if (st == FN_OK) st = with_field(src, field, fn_curve_tube(curve, (float)radius, segments, sides, &tube));
-    if (st == FN_OK) st = add_mesh(src, field, tube, material);
+    if (st == FN_OK) {
+        apply_transform(&tf, tube);
+        st = add_mesh(src, field, tube, material);
+    }
     fn_mesh_release(tube);
     fn_curve_release(curve);
     free(points);
     free(knots);
     free(weights);
+    return st;
+}
+
+/* The optional "transform": {"scale": s or [sx, sy, sz], "rotate": [x, y, z] degrees (about x, then
+ * y, then z), "translate": [x, y, z]}, applied in that order to positions and normals. */
+
+static fn_status get_triple(const fn_shape_source *src, json_t *v, const char *field, double out[3])
+{
+    bool ok = json_is_array(v) && json_array_size(v) == 3;
+    for (size_t k = 0; ok && k < 3; ++k) {
+        json_t *x = json_array_get(v, k);
+        out[k] = json_is_number(x) ? json_number_value(x) : NAN;
+        ok = isfinite(out[k]) && fabs(out[k]) <= 3.0e38;
+    }
+    return ok ? FN_OK : bad(src, field, "expected an array of 3 finite numbers", NULL);
+}
+
+static fn_status parse_transform(const fn_shape_source *src, json_t *shape, const char *field, transform *tf)
+{
+    *tf = (transform){{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0, 0, 0}};
+    json_t *obj = json_object_get(shape, "transform");
+    if (!obj) {
+        return FN_OK;
+    }
+    char sub[760];
+    snprintf(sub, sizeof sub, "%s.transform", field);
+    if (!json_is_object(obj)) {
+        return bad(src, sub, "expected an object", NULL);
+    }
+    static const char *const keys[] = {"scale", "rotate", "translate", NULL};
+    fn_status st = check_keys(src, obj, sub, keys);
+    double sc[3] = {1, 1, 1}, rot[3] = {0, 0, 0};
+    json_t *v;
+    char el[800];
+    if (st == FN_OK && (v = json_object_get(obj, "scale"))) {
+        snprintf(el, sizeof el, "%s.scale", sub);
+        if (json_is_number(v)) {
+            sc[0] = sc[1] = sc[2] = json_number_value(v);
+        } else {
+            st = get_triple(src, v, el, sc);
+        }
+        if (st == FN_OK && !(sc[0] > 0.0 && sc[1] > 0.0 && sc[2] > 0.0 && isfinite(sc[0] * sc[1] * sc[2]))) {
+            st = bad(src, el, "scale factors must be positive and finite", NULL);
+        }
+    }
+    if (st == FN_OK && (v = json_object_get(obj, "rotate"))) {
+        snprintf(el, sizeof el, "%s.rotate", sub);
+        st = get_triple(src, v, el, rot);
+    }
+    if (st == FN_OK && (v = json_object_get(obj, "translate"))) {
+        snprintf(el, sizeof el, "%s.translate", sub);
+        st = get_triple(src, v, el, tf->t);
+    }
+    if (st != FN_OK) {
+        return st;
+    }
+    double r[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    for (int axis = 0; axis < 3; ++axis) { /* r = R_axis * r */
+        double a = rot[axis] * 3.14159265358979323846 / 180.0, c = cos(a), s = sin(a);
+        int i = (axis + 1) % 3, j = (axis + 2) % 3;
+        for (int col = 0; col < 3; ++col) {
+            double ri = r[i][col], rj = r[j][col];
+            r[i][col] = c * ri - s * rj;
+            r[j][col] = s * ri + c * rj;
+        }
+    }
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+            tf->m[i][j] = r[i][j] * sc[j];
+            tf->n[i][j] = r[i][j] / sc[j];
+        }
+    }
+    return FN_OK;
+}
+
+static fn_vec3 apply3(const double m[3][3], fn_vec3 p, const double *t)
+{
+    double x = m[0][0] * p.x + m[0][1] * p.y + m[0][2] * p.z, y = m[1][0] * p.x + m[1][1] * p.y + m[1][2] * p.z,
+           z = m[2][0] * p.x + m[2][1] * p.y + m[2][2] * p.z;
+    if (t) {
+        x += t[0];
+        y += t[1];
+        z += t[2];
+    }
+    return fn_v3((float)x, (float)y, (float)z);
+}
+
+static void apply_transform(const transform *tf, fn_mesh *m)
+{
+    for (uint32_t i = 0; i < m->nvertices; ++i) {
+        m->positions[i] = apply3(tf->m, m->positions[i], tf->t);
+        if (m->normals && fn_length(m->normals[i]) > 0.0f) {
+            m->normals[i] = fn_normalize(apply3(tf->n, m->normals[i], NULL));
+        }
+    }
+}
+
+static void resolve_path(const fn_shape_source *src, const char *file, char *path, size_t cap)
+{
+    if (file[0] == '/') {
+        snprintf(path, cap, "%s", file);
+    } else {
+        snprintf(path, cap, "%s/%s", src->dir, file);
+    }
+}
+
+static fn_status get_file(const fn_shape_source *src, json_t *shape, const char *field, char *path, size_t cap)
+{
+    char sub[760];
+    snprintf(sub, sizeof sub, "%s.file", field);
+    json_t *v = json_object_get(shape, "file");
+    if (!v || !json_is_string(v)) {
+        return bad(src, sub, v ? "expected a string" : "missing", NULL);
+    }
+    resolve_path(src, json_string_value(v), path, cap);
+    return FN_OK;
+}
+
+static fn_status parse_patches(const fn_shape_source *src, json_t *shape, const char *field, uint32_t material)
+{
+    static const char *const keys[] = {"type", "material", "name", "file", "tessellation", "transform", NULL};
+    fn_status st = check_keys(src, shape, field, keys);
+    char path[8192], sub[760];
+    uint32_t rate = 8;
+    transform tf;
+    if (st == FN_OK) st = get_file(src, shape, field, path, sizeof path);
+    if (st == FN_OK) st = get_count(src, shape, field, "tessellation", 1, 1024, &rate);
+    if (st == FN_OK) st = parse_transform(src, shape, field, &tf);
+    if (st != FN_OK) {
+        return st;
+    }
+    snprintf(sub, sizeof sub, "%s.file", field);
+    fn_patches *set = NULL;
+    fn_mesh *mesh = NULL;
+    st = with_field(src, sub, fn_patches_read(src->ctx, path, &set));
+    if (st == FN_OK) st = with_field(src, field, fn_patches_tessellate(set, rate, &mesh));
+    if (st == FN_OK) {
+        apply_transform(&tf, mesh);
+        /* quads at a collapsed edge (the teapot's poles) have one zero-area half by construction,
+         * so they are dropped without a warning */
+        uint64_t dropped = 0;
+        st = fn_mesh_add_to_scene(mesh, src->scene, material, &dropped);
+        if (st == FN_OK && dropped == fn_mesh_triangle_count(mesh)) {
+            st = bad(src, field, "the patches have no area", NULL);
+        }
+    }
+    fn_mesh_release(mesh);
+    fn_patches_release(set);
     return st;
 }
 
@@ -267,6 +430,9 @@ fn_status fn_scene_json_extra_shape(const fn_shape_source *src, const char *type
     *handled = true;
     if (strcmp(type, "curve") == 0) {
         return parse_curve(src, shape, field, material);
+    }
+    if (strcmp(type, "bezier-patches") == 0) {
+        return parse_patches(src, shape, field, material);
     }
     *handled = false;
     return FN_OK;
