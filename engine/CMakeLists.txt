@@ -28,6 +28,12 @@ add_library(furnace_engine STATIC
   src/curves/patch.c
   src/mesh/mesh.c
   src/mesh/mesh_io.c
+  src/mesh/halfedge.c
+  src/mesh/mesh_op.c
+  src/mesh/loop.c
+  src/mesh/catmull_clark.c
+  src/mesh/qem.c
+  src/mesh/taubin.c
   src/accel/accel.c
   src/accel/brute.c
   src/accel/bvh_binary.c
@@ -54,7 +60,7 @@ target_link_libraries(furnace_engine
   PUBLIC OpenMP::OpenMP_C m
   PRIVATE PkgConfig::JANSSON PkgConfig::ASSIMP PkgConfig::OIIO PkgConfig::LIBCRYPTO)
 
-add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c cli/cmd_trace.c)
+add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c cli/cmd_trace.c cli/cmd_mesh.c)
 target_link_libraries(furnace PRIVATE furnace_engine)
 target_include_directories(furnace PRIVATE cli)
 set_target_properties(furnace PROPERTIES LINKER_LANGUAGE CXX RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -23,5 +23,7 @@ int cmd_bench(int argc, char **argv);
 void cmd_bench_usage(FILE *out);
 int cmd_trace(int argc, char **argv);
 void cmd_trace_usage(FILE *out);
+int cmd_mesh(int argc, char **argv);
+void cmd_mesh_usage(FILE *out);
 
 #endif

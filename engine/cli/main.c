@@ -12,6 +12,7 @@ static const fn_command commands[] = {
     {"bench", "bench", "compare accelerators on shared ray sets", cmd_bench, cmd_bench_usage},
     {"trace", "trace SCENE.json", "trace rays from a text file through an accelerator, write the hits",
      cmd_trace, cmd_trace_usage},
+    {"mesh", "mesh ACTION IN", "subdivide, simplify or smooth a mesh, write OBJ or PLY", cmd_mesh, cmd_mesh_usage},
 };
 enum { NCOMMANDS = sizeof commands / sizeof commands[0] };
 

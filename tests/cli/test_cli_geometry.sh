@@ -7,7 +7,7 @@ furnace=$1 scenes=$2 data=$3 work=$4
 rm -rf "$work" && mkdir -p "$work"
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
-for scene in curves teapot; do
+for scene in curves teapot subdivision; do
     log=$("$furnace" render "$scenes/$scene.json" --spp 1 --size 32x24 -o "$work/$scene.exr" 2>&1)
     code=$?
     check "$scene renders (exit $code): $log" test $code -eq 0
@@ -27,5 +27,29 @@ expect 1 "bad-patches-rate.json: shapes\[0\]\.tessellation: 0 is outside \[1, 10
     render "$data/bad-patches-rate.json" "${out[@]}"
 expect 1 "bad-transform-scale.json: shapes\[0\]\.transform\.scale: scale factors must be positive" \
     render "$data/bad-transform-scale.json" "${out[@]}"
+expect 1 "bad-subdivide-scheme.json: shapes\[0\]\.scheme: expected \"loop\" or \"catmull-clark\"" \
+    render "$data/bad-subdivide-scheme.json" "${out[@]}"
+expect 1 "bad-subdivide-loop-quads.json: shapes\[0\]\.subdivide: Loop subdivision needs a triangle mesh: face 0 has 4 vertices" \
+    render "$data/bad-subdivide-loop-quads.json" "${out[@]}"
+
+# furnace mesh: counts in the summary, files written whole, exit codes
+meshes=$scenes/meshes
+log=$("$furnace" mesh subdivide "$meshes/cube.obj" --levels 2 -o "$work/cube2.obj" 2>&1)
+check "mesh subdivide (exit $?): $log" grep -q "cube2.obj: 98 vertices, 192 edges, 96 faces (192 triangles), closed manifold" <<<"$log"
+log=$("$furnace" mesh subdivide "$meshes/tetrahedron.obj" --levels 3 -o "$work/tet3.ply" 2>&1)
+check "mesh subdivide loop to PLY: $log" grep -q "tet3.ply: 130 vertices, 384 edges, 256 faces" <<<"$log"
+check "PLY header" grep -q "element face 256" "$work/tet3.ply"
+log=$("$furnace" mesh simplify "$work/tet3.ply" --target 64 -o "$work/tet-s.obj" 2>&1)
+check "mesh simplify: $log" grep -Eq "tet-s.obj: [0-9]+ vertices, [0-9]+ edges, (63|64) faces .*closed manifold" <<<"$log"
+log=$("$furnace" mesh smooth "$work/cube2.obj" --iterations 5 -o "$work/cube-smooth.obj" 2>&1)
+check "mesh smooth keeps counts: $log" grep -q "cube-smooth.obj: 98 vertices, 192 edges, 96 faces" <<<"$log"
+rm -f "$work"/*.obj "$work"/*.ply
+expect 2 "expected an action" mesh "$meshes/cube.obj" -o "$work/x.obj"
+expect 2 "unknown action 'refine'" mesh refine "$meshes/cube.obj" -o "$work/x.obj"
+expect 2 "simplify needs --target or --max-error" mesh simplify "$meshes/cube.obj" -o "$work/x.obj"
+expect 2 "must end in .obj or .ply" mesh smooth "$meshes/cube.obj" -o "$work/x.stl"
+expect 2 "invalid value 'x' for --levels" mesh subdivide "$meshes/cube.obj" --levels x -o "$work/x.obj"
+expect 1 "cube.obj: Loop subdivision needs a triangle mesh" mesh subdivide "$meshes/cube.obj" --scheme loop -o "$work/x.obj"
+expect 1 "cannot open mesh '.*nothing.obj'" mesh smooth "$work/nothing.obj" -o "$work/x.obj"
 
 finish

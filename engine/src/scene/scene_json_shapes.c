@@ -4,7 +4,9 @@
 #include <string.h>
 
 #include "fn_curve.h"
+#include "fn_halfedge.h"
 #include "fn_mesh.h"
+#include "fn_mesh_process.h"
 #include "fn_patch.h"
 #include "scene_json_shapes.h"
 
@@ -424,6 +426,64 @@ static fn_status parse_patches(const fn_shape_source *src, json_t *shape, const 
     return st;
 }
 
+/* A mesh file with "subdivide" or "transform": its polygons welded, subdivided, transformed,
+ * then triangulated. */
+static fn_status parse_subdivided_mesh(const fn_shape_source *src, json_t *shape, const char *field,
+                                       uint32_t material)
+{
+    static const char *const keys[] = {"type", "material", "name", "file", "subdivide", "scheme", "crease_angle",
+                                       "transform", NULL};
+    fn_status st = check_keys(src, shape, field, keys);
+    char path[8192], sub[760];
+    fn_mesh_op_params p = {0};
+    double crease = 0.0;
+    transform tf;
+    const char *scheme = NULL;
+    if (st == FN_OK) st = get_file(src, shape, field, path, sizeof path);
+    if (st == FN_OK) st = get_count(src, shape, field, "subdivide", 0, 8, &p.levels);
+    if (st == FN_OK) st = get_number(src, shape, field, "crease_angle", false, &crease);
+    snprintf(sub, sizeof sub, "%s.crease_angle", field);
+    if (st == FN_OK && (crease < 0.0 || crease > 180.0)) st = bad(src, sub, "must be in [0, 180] degrees", NULL);
+    json_t *sv = json_object_get(shape, "scheme");
+    snprintf(sub, sizeof sub, "%s.scheme", field);
+    if (st == FN_OK && sv) {
+        scheme = json_is_string(sv) ? json_string_value(sv) : NULL;
+        if (!scheme || (strcmp(scheme, "loop") != 0 && strcmp(scheme, "catmull-clark") != 0)) {
+            st = bad(src, sub, "expected \"loop\" or \"catmull-clark\"", NULL);
+        }
+    }
+    if (st == FN_OK) st = parse_transform(src, shape, field, &tf);
+    if (st != FN_OK) {
+        return st;
+    }
+    p.crease_angle = crease;
+    snprintf(sub, sizeof sub, "%s.file", field);
+    fn_mesh *raw = NULL, *welded = NULL, *result = NULL;
+    st = with_field(src, sub, fn_mesh_read(src->ctx, path, &raw));
+    if (st == FN_OK) st = with_field(src, sub, fn_mesh_weld(raw, &welded));
+    if (st == FN_OK) {
+        if (!scheme) {
+            scheme = fn_mesh_is_triangles(welded) ? "loop" : "catmull-clark";
+        }
+        if (p.levels == 0) {
+            result = welded;
+            welded = NULL;
+        } else {
+            char what[900];
+            snprintf(what, sizeof what, "%s.subdivide", field);
+            st = with_field(src, what, fn_mesh_process(scheme, welded, &p, &result, NULL));
+        }
+    }
+    if (st == FN_OK) {
+        apply_transform(&tf, result);
+        st = add_mesh(src, field, result, material);
+    }
+    fn_mesh_release(raw);
+    fn_mesh_release(welded);
+    fn_mesh_release(result);
+    return st;
+}
+
 fn_status fn_scene_json_extra_shape(const fn_shape_source *src, const char *type, json_t *shape, const char *field,
                                     uint32_t material, bool *handled)
 {
@@ -433,6 +493,9 @@ fn_status fn_scene_json_extra_shape(const fn_shape_source *src, const char *type
     }
     if (strcmp(type, "bezier-patches") == 0) {
         return parse_patches(src, shape, field, material);
+    }
+    if (strcmp(type, "mesh") == 0 && (json_object_get(shape, "subdivide") || json_object_get(shape, "transform"))) {
+        return parse_subdivided_mesh(src, shape, field, material);
     }
     *handled = false;
     return FN_OK;
