@@ -41,11 +41,17 @@ uint64_t fn_mesh_triangle_count(const fn_mesh *mesh);
 
 /* Reads OBJ, PLY and whatever else Assimp reads, keeping polygons and joining identical vertices. */
 fn_status fn_mesh_read(fn_context *ctx, const char *path, fn_mesh **out);
+/* Reads a point set: every vertex of an OBJ, PLY, ... file (faces, if any, are ignored), as a mesh
+ * without faces. Non-finite coordinates and files without a vertex are errors. */
+fn_status fn_mesh_read_points(fn_context *ctx, const char *path, fn_mesh **out);
 /* Writes OBJ or PLY (ASCII), chosen by the extension of path, atomically. */
 fn_status fn_mesh_write(const fn_mesh *mesh, const char *path);
 
 /* Adds the mesh to the scene as triangles (polygons split as fans from their first vertex);
  * zero-area triangles are skipped and their count returned in *dropped (may be NULL). */
 fn_status fn_mesh_add_to_scene(const fn_mesh *mesh, fn_scene *scene, uint32_t material, uint64_t *dropped);
+
+/* Adds a sphere of the given radius at every vertex. */
+fn_status fn_mesh_add_points_to_scene(const fn_mesh *mesh, fn_scene *scene, float radius, uint32_t material);
 
 #endif

@@ -7,7 +7,7 @@ furnace=$1 scenes=$2 data=$3 work=$4
 rm -rf "$work" && mkdir -p "$work"
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
-for scene in curves teapot subdivision; do
+for scene in curves teapot subdivision point-cloud; do
     log=$("$furnace" render "$scenes/$scene.json" --spp 1 --size 32x24 -o "$work/$scene.exr" 2>&1)
     code=$?
     check "$scene renders (exit $code): $log" test $code -eq 0
@@ -31,6 +31,10 @@ expect 1 "bad-subdivide-scheme.json: shapes\[0\]\.scheme: expected \"loop\" or \
     render "$data/bad-subdivide-scheme.json" "${out[@]}"
 expect 1 "bad-subdivide-loop-quads.json: shapes\[0\]\.subdivide: Loop subdivision needs a triangle mesh: face 0 has 4 vertices" \
     render "$data/bad-subdivide-loop-quads.json" "${out[@]}"
+expect 1 "bad-point-cloud-radius.json: shapes\[0\]\.radius: must be positive" \
+    render "$data/bad-point-cloud-radius.json" "${out[@]}"
+expect 1 "bad-point-cloud-nan.json: shapes\[0\]\.file: point set '.*nan.ply': vertex 1 of mesh 0 is not finite" \
+    render "$data/bad-point-cloud-nan.json" "${out[@]}"
 
 # furnace mesh: counts in the summary, files written whole, exit codes
 meshes=$scenes/meshes

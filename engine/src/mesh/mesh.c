@@ -158,3 +158,18 @@ fn_status fn_mesh_add_to_scene(const fn_mesh *m, fn_scene *scene, uint32_t mater
     }
     return FN_OK;
 }
+
+fn_status fn_mesh_add_points_to_scene(const fn_mesh *m, fn_scene *scene, float radius, uint32_t material)
+{
+    if (!(radius > 0.0f) || !isfinite(radius)) {
+        return fn_fail(m->ctx, FN_ERROR_INPUT, "point radius %g must be positive and finite", (double)radius);
+    }
+    for (uint32_t v = 0; v < m->nvertices; ++v) {
+        fn_sphere s = {m->positions[v], radius};
+        fn_status st = fn_scene_add_sphere(scene, &s, material);
+        if (st != FN_OK) {
+            return st;
+        }
+    }
+    return FN_OK;
+}

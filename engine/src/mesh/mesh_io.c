@@ -68,6 +68,44 @@ fn_status fn_mesh_read(fn_context *ctx, const char *path, fn_mesh **out)
     return FN_OK;
 }
 
+fn_status fn_mesh_read_points(fn_context *ctx, const char *path, fn_mesh **out)
+{
+    *out = NULL;
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        return fn_fail(ctx, FN_ERROR_IO, "cannot open point set '%s': %s", path, strerror(errno));
+    }
+    fclose(f);
+    /* OBJ meshes repeat a vertex for every face using it; joining identical ones undoes that. No
+     * PreTransformVertices: it drops point sets, whose meshes no node references (OBJ and PLY carry
+     * no node transforms anyway). */
+    const struct aiScene *ai = aiImportFile(path, aiProcess_JoinIdenticalVertices);
+    if (!ai) {
+        return fn_fail(ctx, FN_ERROR_INPUT, "cannot read point set '%s': %s", path, aiGetErrorString());
+    }
+    fn_mesh *m = NULL;
+    fn_status st = fn_mesh_create(ctx, &m);
+    for (unsigned mi = 0; mi < ai->mNumMeshes && st == FN_OK; ++mi) {
+        const struct aiMesh *am = ai->mMeshes[mi];
+        for (unsigned vi = 0; vi < am->mNumVertices && st == FN_OK; ++vi) {
+            fn_vec3 p = fn_v3(am->mVertices[vi].x, am->mVertices[vi].y, am->mVertices[vi].z);
+            st = fn_vec3_is_finite(p) ? fn_mesh_add_vertex(m, p, NULL)
+                                      : fn_fail(ctx, FN_ERROR_INPUT, "point set '%s': vertex %u of mesh %u is not finite",
+                                                path, vi, mi);
+        }
+    }
+    aiReleaseImport(ai);
+    if (st == FN_OK && m->nvertices == 0) {
+        st = fn_fail(ctx, FN_ERROR_INPUT, "point set '%s' has no vertices", path);
+    }
+    if (st != FN_OK) {
+        fn_mesh_release(m);
+        return st;
+    }
+    *out = m;
+    return FN_OK;
+}
+
 static fn_status write_body(fn_context *ctx, const char *tmp, const char *path, void *user)
 {
     const fn_mesh *m = user;

@@ -484,6 +484,31 @@ static fn_status parse_subdivided_mesh(const fn_shape_source *src, json_t *shape
     return st;
 }
 
+/* A point set as spheres of one radius. */
+static fn_status parse_point_cloud(const fn_shape_source *src, json_t *shape, const char *field, uint32_t material)
+{
+    static const char *const keys[] = {"type", "material", "name", "file", "radius", "transform", NULL};
+    fn_status st = check_keys(src, shape, field, keys);
+    char path[8192], sub[760];
+    double radius = 0.0;
+    transform tf;
+    if (st == FN_OK) st = get_file(src, shape, field, path, sizeof path);
+    if (st == FN_OK) st = get_positive(src, shape, field, "radius", true, &radius);
+    if (st == FN_OK) st = parse_transform(src, shape, field, &tf);
+    if (st != FN_OK) {
+        return st;
+    }
+    snprintf(sub, sizeof sub, "%s.file", field);
+    fn_mesh *pts = NULL;
+    st = with_field(src, sub, fn_mesh_read_points(src->ctx, path, &pts));
+    if (st == FN_OK) {
+        apply_transform(&tf, pts);
+        st = fn_mesh_add_points_to_scene(pts, src->scene, (float)radius, material);
+    }
+    fn_mesh_release(pts);
+    return st;
+}
+
 fn_status fn_scene_json_extra_shape(const fn_shape_source *src, const char *type, json_t *shape, const char *field,
                                     uint32_t material, bool *handled)
 {
@@ -493,6 +518,9 @@ fn_status fn_scene_json_extra_shape(const fn_shape_source *src, const char *type
     }
     if (strcmp(type, "bezier-patches") == 0) {
         return parse_patches(src, shape, field, material);
+    }
+    if (strcmp(type, "point-cloud") == 0) {
+        return parse_point_cloud(src, shape, field, material);
     }
     if (strcmp(type, "mesh") == 0 && (json_object_get(shape, "subdivide") || json_object_get(shape, "transform"))) {
         return parse_subdivided_mesh(src, shape, field, material);
