@@ -34,6 +34,12 @@ add_library(furnace_engine STATIC
   src/mesh/catmull_clark.c
   src/mesh/qem.c
   src/mesh/taubin.c
+  src/implicit/implicit.c
+  src/implicit/torus.c
+  src/implicit/heart.c
+  src/implicit/sdf.c
+  src/implicit/csg.c
+  src/implicit/level_set.c
   src/accel/accel.c
   src/accel/brute.c
   src/accel/bvh_binary.c

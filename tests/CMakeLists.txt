@@ -33,6 +33,7 @@ furnace_unit_test(test_curves)
 furnace_unit_test(test_patches)
 furnace_unit_test(test_mesh)
 furnace_unit_test(test_points)
+furnace_unit_test(test_implicit)
 
 # Command-line behaviour: exit codes, messages, no partial output.
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_errors.sh
