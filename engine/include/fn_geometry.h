@@ -1,6 +1,6 @@
 /* fn_geometry.h: primitives (triangles, spheres) and their ray intersections, and the primitive
  * list that accelerators are built over. Primitive index i < ntriangles is triangle i in scene
- * order; the spheres follow. */
+ * order; the spheres follow, then the analytic surfaces. */
 #ifndef FN_GEOMETRY_H
 #define FN_GEOMETRY_H
 
@@ -33,15 +33,34 @@ float fn_triangle_area(const fn_triangle *tri);
 fn_bbox fn_triangle_bounds(const fn_triangle *tri);
 fn_bbox fn_sphere_bounds(const fn_sphere *s);
 
-/* A read-only view of a scene's primitives, as accelerators see them. */
+/* An analytic surface (the solids of fn_implicit.h) as the primitive list sees it: a small table
+ * of calls on an opaque object. */
+typedef struct fn_surface_ops {
+    fn_bbox (*bounds)(const void *surface);
+    /* the nearest hit in (ray->tmin, ray->tmax) */
+    bool (*intersect)(const void *surface, const fn_ray *ray, float *t);
+    fn_vec3 (*normal)(const void *surface, fn_vec3 p); /* unit, outward, at a point of the surface */
+    float (*tolerance)(const void *surface);           /* how far off the surface a hit may lie */
+} fn_surface_ops;
+
+typedef struct fn_surface {
+    const fn_surface_ops *ops;
+    const void *data;
+} fn_surface;
+
+/* A read-only view of a scene's primitives, as accelerators see them: triangles, then spheres,
+ * then analytic surfaces. The accelerator interface (fn_accel.h) builds its backend over the
+ * triangles and spheres and tests the (few) surfaces itself, one by one. */
 typedef struct fn_prims {
     const fn_triangle *triangles;
     uint32_t ntriangles;
     const fn_sphere *spheres;
     uint32_t nspheres;
+    const fn_surface *surfaces;
+    uint32_t nsurfaces;
 } fn_prims;
 
-static inline uint32_t fn_prims_count(const fn_prims *p) { return p->ntriangles + p->nspheres; }
+static inline uint32_t fn_prims_count(const fn_prims *p) { return p->ntriangles + p->nspheres + p->nsurfaces; }
 fn_bbox fn_prims_bounds_of(const fn_prims *p, uint32_t prim);
 
 /* Tests one primitive; if it is hit nearer than ray->tmax, fills *hit and returns true.

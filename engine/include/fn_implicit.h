@@ -2,12 +2,13 @@
  * algebraic surfaces (torus, heart) by interval bracketing and bisection, signed-distance trees
  * (primitives, smooth blends, a Mandelbulb) by sphere tracing, level sets (trilinear grids) by
  * interval bracketing, and constructive solid geometry of any of them. A solid is where its value
- * f(p) < 0. Not yet a scene primitive: the accelerators see triangles and spheres only. */
+ * f(p) < 0. In scenes they are primitives of their own (fn_geometry.h's fn_surface). */
 #ifndef FN_IMPLICIT_H
 #define FN_IMPLICIT_H
 
 #include <stdint.h>
 #include "fn_context.h"
+#include "fn_geometry.h"
 #include "fn_ray.h"
 
 /* Sphere tracing stops on |d| < FN_SDF_HIT_TOLERANCE * (the solid's bounding-box diagonal), and
@@ -53,5 +54,7 @@ fn_bbox fn_implicit_bounds(const fn_implicit *s);
 /* The nearest surface point in (ray->tmin, ray->tmax): t and the unit outward normal. */
 bool fn_implicit_intersect(const fn_implicit *s, const fn_ray *ray, float *t, fn_vec3 *normal);
 bool fn_implicit_inside(const fn_implicit *s, fn_vec3 p);
+/* The solid as a primitive of fn_prims (its data is the solid). */
+fn_surface fn_implicit_surface(const fn_implicit *s);
 
 #endif

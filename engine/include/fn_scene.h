@@ -31,6 +31,10 @@ void fn_scene_release(fn_scene *scene); /* accepts NULL */
 fn_status fn_scene_add_material(fn_scene *scene, fn_material *m, uint32_t *id);
 fn_status fn_scene_add_triangle(fn_scene *scene, const fn_triangle *tri, uint32_t material);
 fn_status fn_scene_add_sphere(fn_scene *scene, const fn_sphere *s, uint32_t material);
+/* Adds an implicit solid (fn_implicit.h) as a primitive after all spheres; takes ownership, also on
+ * failure. Its material must not emit: surfaces are not sampled as lights. */
+typedef struct fn_implicit fn_implicit;
+fn_status fn_scene_add_implicit(fn_scene *scene, fn_implicit *solid, uint32_t material);
 void fn_scene_set_camera(fn_scene *scene, const fn_camera *cam);
 fn_scene_settings *fn_scene_settings_of(fn_scene *scene);
 

@@ -7,7 +7,7 @@ furnace=$1 scenes=$2 data=$3 work=$4
 rm -rf "$work" && mkdir -p "$work"
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
-for scene in curves teapot subdivision point-cloud; do
+for scene in curves teapot subdivision point-cloud implicit; do
     log=$("$furnace" render "$scenes/$scene.json" --spp 1 --size 32x24 -o "$work/$scene.exr" 2>&1)
     code=$?
     check "$scene renders (exit $code): $log" test $code -eq 0
@@ -35,6 +35,12 @@ expect 1 "bad-point-cloud-radius.json: shapes\[0\]\.radius: must be positive" \
     render "$data/bad-point-cloud-radius.json" "${out[@]}"
 expect 1 "bad-point-cloud-nan.json: shapes\[0\]\.file: point set '.*nan.ply': vertex 1 of mesh 0 is not finite" \
     render "$data/bad-point-cloud-nan.json" "${out[@]}"
+expect 1 "bad-implicit-emissive.json: shapes\[1\]: implicit surfaces cannot emit" \
+    render "$data/bad-implicit-emissive.json" "${out[@]}"
+expect 1 "bad-implicit-csg-type.json: shapes\[1\]\.b\.type: unknown solid type \(known: torus, heart, sdf, level-set, csg\): cone" \
+    render "$data/bad-implicit-csg-type.json" "${out[@]}"
+expect 1 "bad-sdf-blend.json: shapes\[1\]\.sdf: smooth-union: blend radius 0 must be positive" \
+    render "$data/bad-sdf-blend.json" "${out[@]}"
 
 # furnace mesh: counts in the summary, files written whole, exit codes
 meshes=$scenes/meshes

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "fn_accel.h"
+#include "fn_implicit.h"
 #include "fn_rng.h"
 #include "test_random.h"
 
@@ -32,7 +33,7 @@ static soup make_soup(uint64_t seed, uint32_t ntris, uint32_t nspheres, float tr
     for (uint32_t i = 0; i < nspheres; ++i) {
         s.spheres[i] = (fn_sphere){random_point(&r, 8.0f), 0.1f + 1.5f * fn_rng_float(&r)};
     }
-    s.prims = (fn_prims){s.tris, ntris, s.spheres, nspheres};
+    s.prims = (fn_prims){s.tris, ntris, s.spheres, nspheres, NULL, 0};
     return s;
 }
 
@@ -130,10 +131,66 @@ static void test_random_soups(void **state)
     }
 }
 
+/* Analytic surfaces (fn_implicit.h) among triangles and spheres, and on their own: every tree
+ * agrees with brute force, and the surfaces are hit. */
+static void test_soups_with_surfaces(void **state)
+{
+    (void)state;
+    fn_context *ctx = fn_context_create();
+    fn_implicit *solids[5] = {NULL};
+    fn_sdf *ball = NULL, *box = NULL, *blob = NULL;
+    assert_int_equal(fn_implicit_torus(ctx, fn_v3(-4, 0, 0), 2.0f, 0.5f, &solids[0]), FN_OK);
+    assert_int_equal(fn_implicit_heart(ctx, fn_v3(4, 1, 0), 2.0f, &solids[1]), FN_OK);
+    assert_int_equal(fn_sdf_sphere(ctx, fn_v3(0, 5, 3), 1.5f, &ball), FN_OK);
+    assert_int_equal(fn_implicit_sdf(ctx, ball, &solids[2]), FN_OK);
+    assert_int_equal(fn_sdf_box(ctx, fn_v3(0, -5, -3), fn_v3(1, 1.5f, 1), 0.2f, &box), FN_OK);
+    assert_int_equal(fn_sdf_sphere(ctx, fn_v3(0, -5, -3), 1.2f, &blob), FN_OK);
+    fn_implicit *cut = NULL;
+    assert_int_equal(fn_implicit_sdf(ctx, box, &cut), FN_OK);
+    fn_implicit *sph = NULL;
+    assert_int_equal(fn_implicit_sdf(ctx, blob, &sph), FN_OK);
+    assert_int_equal(fn_implicit_csg(ctx, "difference", cut, sph, &solids[3]), FN_OK);
+    fn_sdf *lsrc = NULL;
+    assert_int_equal(fn_sdf_torus(ctx, fn_v3(6, -6, 5), 1.5f, 0.6f, &lsrc), FN_OK);
+    assert_int_equal(fn_implicit_level_set_from_sdf(ctx, lsrc, (fn_bbox){fn_v3(4, -8, 4), fn_v3(8, -4, 6)}, 24, &solids[4]),
+                     FN_OK);
+    fn_sdf_release(lsrc);
+    fn_surface surfaces[5];
+    for (int i = 0; i < 5; ++i) {
+        surfaces[i] = fn_implicit_surface(solids[i]);
+    }
+    soup s = make_soup(300, 400, 8, 1.0f);
+    s.prims.surfaces = surfaces;
+    s.prims.nsurfaces = 5;
+    fn_prims only = {NULL, 0, NULL, 0, surfaces, 5};
+    for (size_t t = 0; t < sizeof trees / sizeof trees[0]; ++t) {
+        compare_with_brute(&s.prims, trees[t], 31, 500, 0.1);
+        compare_with_brute(&only, trees[t], 32, 500, 0.02);
+    }
+    /* the surfaces take part: some rays' nearest hits are on them */
+    fn_accel *a = NULL;
+    assert_int_equal(fn_accel_create(ctx, "bvh", &a), FN_OK);
+    assert_int_equal(fn_accel_build(a, &s.prims), FN_OK);
+    fn_rng r = fn_rng_seeded(33, 0);
+    int on_surfaces = 0;
+    for (int i = 0; i < 2000; ++i) {
+        fn_ray ray = {random_point(&r, 12.0f), random_direction(&r), 0.0f, INFINITY};
+        fn_hit h;
+        on_surfaces += fn_accel_closest_hit(a, &ray, &h) && h.prim >= 408;
+    }
+    assert_true(on_surfaces > 50);
+    fn_accel_release(a);
+    free_soup(&s);
+    for (int i = 0; i < 5; ++i) {
+        fn_implicit_release(solids[i]);
+    }
+    fn_context_release(ctx);
+}
+
 static void test_empty_scene(void **state)
 {
     (void)state;
-    fn_prims none = {NULL, 0, NULL, 0};
+    fn_prims none = {NULL, 0, NULL, 0, NULL, 0};
     fn_context *ctx = fn_context_create();
     for (size_t t = 0; t < sizeof trees / sizeof trees[0]; ++t) {
         fn_accel *a;
@@ -157,7 +214,7 @@ static void test_coincident_triangles(void **state)
     for (int i = 0; i < 300; ++i) {
         tris[i] = (fn_triangle){fn_v3(-1, -1, 0), fn_v3(1, -1, 0), fn_v3(0, 1, 0)};
     }
-    fn_prims p = {tris, 300, NULL, 0};
+    fn_prims p = {tris, 300, NULL, 0, NULL, 0};
     fn_context *ctx = fn_context_create();
     fn_accel *a;
     assert_int_equal(fn_accel_create(ctx, "bvh", &a), FN_OK);
@@ -221,7 +278,7 @@ static soup make_sphere_mesh(uint32_t rings)
             }
         }
     }
-    s.prims = (fn_prims){s.tris, k, NULL, 0};
+    s.prims = (fn_prims){s.tris, k, NULL, 0, NULL, 0};
     return s;
 }
 
@@ -354,7 +411,7 @@ static void test_one_triangle(void **state)
 {
     (void)state;
     fn_triangle tri = {fn_v3(-1, -1, 2), fn_v3(1, -1, 2), fn_v3(0, 1, 2)};
-    fn_prims p = {&tri, 1, NULL, 0};
+    fn_prims p = {&tri, 1, NULL, 0, NULL, 0};
     for (size_t t = 0; t < sizeof trees / sizeof trees[0]; ++t) {
         fn_context *ctx = fn_context_create();
         fn_accel *a;
@@ -377,6 +434,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_random_soups),
+        cmocka_unit_test(test_soups_with_surfaces),
         cmocka_unit_test(test_empty_scene),
         cmocka_unit_test(test_coincident_triangles),
         cmocka_unit_test(test_unknown_name_and_stats),

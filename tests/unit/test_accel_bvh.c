@@ -109,7 +109,7 @@ static void test_origins_on_box_planes(void **state)
         }
     }
     fn_sphere spheres[2] = {{fn_v3(4.5f, 4.5f, 9.0f), 0.5f}, {fn_v3(-1.0f, 3.0f, 3.0f), 1.0f}};
-    fn_prims prims = {tris, NCUBES * 12, spheres, 2};
+    fn_prims prims = {tris, NCUBES * 12, spheres, 2, NULL, 0};
     static const float coord[] = {-1, 0, 1, 2, 3, 4, 5, 6, 7, 0.5f, 1.5f, 2.5f};
     static const float comp[] = {0.0f, -0.0f, 1.0f, -1.0f, 0.5f, -0.25f};
     static const float tmins[] = {0.0f, 1e-3f, 0.5f};
@@ -148,7 +148,7 @@ static void test_axis_parallel_rays(void **state)
     for (int i = 0; i < NS; ++i) {
         spheres[i] = (fn_sphere){random_point(&g, 9.0f), uniform(&g, 0.05f, 1.0f)};
     }
-    fn_prims prims = {tris, NT, spheres, NS};
+    fn_prims prims = {tris, NT, spheres, NS, NULL, 0};
     for (size_t t = 0; t < NTREES; ++t) {
         pair p = make_pair(&prims, trees[t]);
         fn_rng r = fn_rng_seeded(22, t);
@@ -198,7 +198,7 @@ static void test_extreme_coordinates(void **state)
         float scale = powf(10.0f, uniform(&g, -6.0f, 6.0f));
         spheres[i] = (fn_sphere){random_point(&g, scale), scale * uniform(&g, 0.01f, 0.3f)};
     }
-    fn_prims prims = {tris, NT, spheres, NS};
+    fn_prims prims = {tris, NT, spheres, NS, NULL, 0};
     for (size_t t = 0; t < NTREES; ++t) {
         pair p = make_pair(&prims, trees[t]);
         fn_rng r = fn_rng_seeded(32, t);
@@ -231,7 +231,7 @@ static void test_single_triangle(void **state)
 {
     (void)state;
     fn_triangle tri = {fn_v3(-1, -1, 2), fn_v3(1, -1, 2), fn_v3(0, 1, 2)};
-    fn_prims prims = {&tri, 1, NULL, 0};
+    fn_prims prims = {&tri, 1, NULL, 0, NULL, 0};
     for (size_t t = 0; t < NTREES; ++t) {
         pair p = make_pair(&prims, trees[t]);
         fn_ray ray = {fn_v3(0, 0, 0), fn_v3(0, 0, 1), 0.0f, INFINITY};
@@ -270,7 +270,7 @@ static void test_coincident_triangles(void **state)
             tris[i] = (fn_triangle){fn_v3(-1, -1, 0), fn_v3(1, -1, 0), fn_v3(0, 1, 0)};
         }
         fn_sphere sphere = {fn_v3(0, 0, 3), 0.5f};
-        fn_prims prims = {tris, n, &sphere, 1};
+        fn_prims prims = {tris, n, &sphere, 1, NULL, 0};
         for (size_t t = 0; t < NTREES; ++t) {
             pair p = make_pair(&prims, trees[t]);
             fn_accel_stats st;
@@ -314,9 +314,9 @@ static void test_flat_scene_and_spheres(void **state)
     for (int i = 0; i < NS; ++i) {
         spheres[i] = (fn_sphere){random_point(&g, 10.0f), uniform(&g, 0.01f, 2.0f)};
     }
-    fn_prims flat = {tris, NT, NULL, 0};
-    fn_prims mixed = {tris, NT, spheres, NS};
-    fn_prims only_spheres = {NULL, 0, spheres, NS};
+    fn_prims flat = {tris, NT, NULL, 0, NULL, 0};
+    fn_prims mixed = {tris, NT, spheres, NS, NULL, 0};
+    fn_prims only_spheres = {NULL, 0, spheres, NS, NULL, 0};
     const fn_prims *scenes[] = {&flat, &mixed, &only_spheres};
     for (size_t s = 0; s < 3; ++s) {
         for (size_t t = 0; t < NTREES; ++t) {
@@ -348,7 +348,7 @@ static void test_non_finite_rays(void **state)
     fn_triangle tris[24];
     add_box(tris, fn_v3(0, 0, 0), fn_v3(1, 1, 1));
     add_box(tris + 12, fn_v3(2, 0, 0), fn_v3(3, 1, 1));
-    fn_prims prims = {tris, 24, NULL, 0};
+    fn_prims prims = {tris, 24, NULL, 0, NULL, 0};
     const fn_ray rays[] = {
         {fn_v3(NAN, 0.5f, 0.5f), fn_v3(1, 0, 0), 0.0f, INFINITY},
         {fn_v3(-INFINITY, 0.5f, 0.5f), fn_v3(1, 0, 0), 0.0f, INFINITY},
@@ -381,7 +381,7 @@ static void test_sah_cost_and_params(void **state)
         tris[i] = (fn_triangle){fn_add(c, random_point(&g, 0.3f)), fn_add(c, random_point(&g, 0.3f)),
                                 fn_add(c, random_point(&g, 0.3f))};
     }
-    fn_prims prims = {tris, NT, NULL, 0};
+    fn_prims prims = {tris, NT, NULL, 0, NULL, 0};
     fn_context *ctx = fn_context_create();
     fn_accel *median, *sah, *wide;
     assert_int_equal(fn_accel_create(ctx, "bvh-median", &median), FN_OK);

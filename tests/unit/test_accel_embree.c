@@ -60,7 +60,7 @@ static soup make_soup(uint64_t seed, uint32_t ntris, uint32_t nspheres, float tr
     for (uint32_t i = 0; i < nspheres; ++i) {
         s.spheres[i] = (fn_sphere){fn_scale(random_point(&r, 8.0f), scale), scale * (0.1f + 1.5f * fn_rng_float(&r))};
     }
-    s.prims = (fn_prims){s.tris, ntris, s.spheres, nspheres};
+    s.prims = (fn_prims){s.tris, ntris, s.spheres, nspheres, NULL, 0};
     return s;
 }
 
@@ -347,7 +347,7 @@ static void test_empty_one_and_coincident(void **state)
 {
     (void)state;
     fn_context *ctx = fn_context_create();
-    fn_prims none = {NULL, 0, NULL, 0};
+    fn_prims none = {NULL, 0, NULL, 0, NULL, 0};
     fn_accel *a = build(ctx, "embree", &none, 1, 1);
     fn_ray ray = {fn_v3(0.1f, -0.2f, -5.0f), fn_v3(0, 0, 1), 0.0f, INFINITY};
     fn_hit h;
@@ -360,7 +360,7 @@ static void test_empty_one_and_coincident(void **state)
     for (int i = 0; i < 300; ++i) {
         tris[i] = (fn_triangle){fn_v3(-1, -1, 0), fn_v3(1, -1, 0), fn_v3(0, 1, 0)};
     }
-    fn_prims one = {tris, 1, NULL, 0};
+    fn_prims one = {tris, 1, NULL, 0, NULL, 0};
     a = build(ctx, "embree", &one, 1, 1);
     assert_true(fn_accel_closest_hit(a, &ray, &h));
     assert_true(h.t == 5.0f && h.prim == 0);
@@ -369,7 +369,7 @@ static void test_empty_one_and_coincident(void **state)
     fn_accel_release(a);
 
     /* all coincident: every answer is a tie at t = 5 */
-    fn_prims same = {tris, 300, NULL, 0};
+    fn_prims same = {tris, 300, NULL, 0, NULL, 0};
     a = build(ctx, "embree", &same, 1, 1);
     assert_true(fn_accel_closest_hit(a, &ray, &h));
     assert_true(h.t == 5.0f && h.prim < 300);
@@ -378,7 +378,7 @@ static void test_empty_one_and_coincident(void **state)
 
     /* a triangle and a sphere: the sphere is primitive 1; from inside it, the far root */
     fn_sphere ball = {fn_v3(0, 0, 10), 2.0f};
-    fn_prims mixed = {tris, 1, &ball, 1};
+    fn_prims mixed = {tris, 1, &ball, 1, NULL, 0};
     a = build(ctx, "embree", &mixed, 1, 1);
     fn_ray up = {fn_v3(0, 0, 20), fn_v3(0, 0, -1), 0.0f, INFINITY};
     assert_true(fn_accel_closest_hit(a, &up, &h));
@@ -398,7 +398,7 @@ static void test_open_interval(void **state)
     (void)state;
     fn_triangle tris[2] = {{fn_v3(0, 0, 1), fn_v3(1, 0, 1), fn_v3(0, 1, 1)},
                            {fn_v3(-1, -1, 0), fn_v3(1, -1, 0), fn_v3(0, 1, 0)}};
-    fn_prims p = {tris, 2, NULL, 0};
+    fn_prims p = {tris, 2, NULL, 0, NULL, 0};
     fn_context *ctx = fn_context_create();
     fn_accel *a = build(ctx, "embree", &p, 1, 1);
     fn_hit h;

@@ -122,7 +122,7 @@ static void test_teapot_in_a_stadium(void **state)
     for (int i = 0; i < NSPHERES; ++i) {
         spheres[i] = (fn_sphere){fn_add(centre, random_point(&r, 0.03f)), 0.001f + 0.004f * fn_rng_float(&r)};
     }
-    fn_prims prims = {tris, NCLUSTER + NBOX, spheres, NSPHERES};
+    fn_prims prims = {tris, NCLUSTER + NBOX, spheres, NSPHERES, NULL, 0};
     pair p = open_pair(&prims, 0.0);
     /* From anywhere in the stadium towards the cluster; from near the cluster in any direction. */
     for (int i = 0; i < 1500; ++i) {
@@ -184,7 +184,7 @@ static void make_lattice(lattice *l)
             }
         }
     }
-    l->prims = (fn_prims){l->tris, nt, l->spheres, ns};
+    l->prims = (fn_prims){l->tris, nt, l->spheres, ns, NULL, 0};
 }
 
 /* Coordinates on and next to the lattice's cell boundaries: the integers, their float
@@ -313,7 +313,7 @@ static void test_huge_triangles_spanning_all_cells(void **state)
         c.z = 0.03f;
         spheres[i] = (fn_sphere){c, 0.02f};
     }
-    fn_prims prims = {tris, NSMALL + 2, spheres, NSPHERES};
+    fn_prims prims = {tris, NSMALL + 2, spheres, NSPHERES, NULL, 0};
     pair p = open_pair(&prims, 0.0);
     fn_accel_stats st;
     fn_accel_get_stats(p.grid, &st);
@@ -334,7 +334,7 @@ static void test_huge_triangles_spanning_all_cells(void **state)
 
     /* One huge triangle alone, tilted through a fine grid. */
     fn_triangle big = {fn_v3(-100, -100, -50), fn_v3(100, -100, 50), fn_v3(0, 100, 0)};
-    fn_prims one = {&big, 1, NULL, 0};
+    fn_prims one = {&big, 1, NULL, 0, NULL, 0};
     p = open_pair(&one, 2000.0);
     fn_accel_get_stats(p.grid, &st);
     assert_true(st.leaves > 100);
@@ -347,7 +347,7 @@ static void test_mailbox_tests_each_prim_once(void **state)
     (void)state;
     /* One triangle in z = 0 over a 100 x 100 x 1 grid: rays crossing many of its cells test it once. */
     fn_triangle big = {fn_v3(-10, -10, 0), fn_v3(30, -10, 0), fn_v3(-10, 30, 0)};
-    fn_prims one = {&big, 1, NULL, 0};
+    fn_prims one = {&big, 1, NULL, 0, NULL, 0};
     pair p = open_pair(&one, 10000.0);
     fn_accel_stats st;
     fn_accel_get_stats(p.grid, &st);
@@ -396,7 +396,7 @@ static void test_scales_flat_and_coincident(void **state)
         for (int i = 0; i < NS; ++i) {
             spheres[i] = (fn_sphere){random_point(&r, 0.8f * s), s * (0.01f + 0.05f * fn_rng_float(&r))};
         }
-        fn_prims prims = {tris, N, spheres, NS};
+        fn_prims prims = {tris, N, spheres, NS, NULL, 0};
         pair p = open_pair(&prims, 0.0);
         check_random_rays(&p, 32 + k, 2000, s);
         assert_true(p.hits > 200);
@@ -409,7 +409,7 @@ static void test_scales_flat_and_coincident(void **state)
                 tris[i].v1 = fn_add(fn_scale(tris[i].v1, 1e-5f), off);
                 tris[i].v2 = fn_add(fn_scale(tris[i].v2, 1e-5f), off);
             }
-            fn_prims far = {tris, N, NULL, 0};
+            fn_prims far = {tris, N, NULL, 0, NULL, 0};
             p = open_pair(&far, 0.0);
             fn_rng q = fn_rng_seeded(33, 2);
             for (int i = 0; i < 2000; ++i) {
@@ -426,7 +426,7 @@ static void test_scales_flat_and_coincident(void **state)
         tris[i] = random_triangle(&r, random_point(&r, 10.0f), 0.5f);
         tris[i].v0.z = tris[i].v1.z = tris[i].v2.z = 0.0f;
     }
-    fn_prims flat = {tris, N, NULL, 0};
+    fn_prims flat = {tris, N, NULL, 0, NULL, 0};
     pair p = open_pair(&flat, 0.0);
     fn_accel_stats st;
     fn_accel_get_stats(p.grid, &st);
@@ -438,7 +438,7 @@ static void test_scales_flat_and_coincident(void **state)
     for (int i = 0; i < 300; ++i) {
         tris[i] = (fn_triangle){fn_v3(-1, -1, 0), fn_v3(1, -1, 0), fn_v3(0, 1, 0)};
     }
-    fn_prims same = {tris, 300, NULL, 0};
+    fn_prims same = {tris, 300, NULL, 0, NULL, 0};
     p = open_pair(&same, 0.0);
     fn_accel_get_stats(p.grid, &st);
     assert_int_equal(st.max_leaf_prims, 300);
@@ -446,7 +446,7 @@ static void test_scales_flat_and_coincident(void **state)
     close_pair(&p);
     /* a single point-sized sphere: zero extent on every axis */
     fn_sphere dot = {fn_v3(0.5f, 0.5f, 0.5f), 0.0f};
-    fn_prims point = {NULL, 0, &dot, 1};
+    fn_prims point = {NULL, 0, &dot, 1, NULL, 0};
     p = open_pair(&point, 0.0);
     fn_accel_get_stats(p.grid, &st);
     assert_int_equal(st.nodes, 1);
@@ -470,7 +470,7 @@ static void test_params_and_stats(void **state)
     for (int i = 0; i < N; ++i) {
         tris[i] = random_triangle(&r, random_point(&r, 10.0f), 0.3f);
     }
-    fn_prims prims = {tris, N, NULL, 0};
+    fn_prims prims = {tris, N, NULL, 0, NULL, 0};
     assert_int_equal(fn_accel_build(a, &prims), FN_OK);
     fn_accel_stats st;
     fn_accel_get_stats(a, &st);

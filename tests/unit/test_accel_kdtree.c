@@ -161,7 +161,7 @@ static void test_split_planes_on_box_lattice(void **state)
             }
         }
     }
-    fn_prims p = {tris, nboxes * 12, NULL, 0};
+    fn_prims p = {tris, nboxes * 12, NULL, 0, NULL, 0};
     enum { nrays = 20000 };
     fn_ray *rays = malloc(nrays * sizeof *rays);
     lattice_rays(rays, nrays, 11, -1.0f, side + 1.0f);
@@ -189,7 +189,7 @@ static void test_spheres_touching_split_planes(void **state)
                                                fn_add(c, fn_v3(0, 0.5f, 0.5f))};
         }
     }
-    fn_prims p = {tris, side * side, spheres, side * side};
+    fn_prims p = {tris, side * side, spheres, side * side, NULL, 0};
     enum { nrays = 20000 };
     fn_ray *rays = malloc(nrays * sizeof *rays);
     lattice_rays(rays, nrays, 12, -1.0f, side);
@@ -215,7 +215,7 @@ static void test_stacked_planes(void **state)
         tris[2 * nquads + i] = (fn_triangle){fn_add(c, random_point(&r, 0.3f)), fn_add(c, random_point(&r, 0.3f)),
                                              fn_add(c, random_point(&r, 0.3f))};
     }
-    fn_prims p = {tris, 2 * nquads + nsmall, NULL, 0};
+    fn_prims p = {tris, 2 * nquads + nsmall, NULL, 0, NULL, 0};
     enum { nrays = 20000 };
     fn_ray *rays = malloc(nrays * sizeof *rays);
     lattice_rays(rays, nrays, 14, -1.0f, 11.0f);
@@ -292,7 +292,7 @@ static void test_quantised_scenes(void **state)
             }
             rays[i] = (fn_ray){o, d, 0.0f, i % 7 == 0 ? uniform(&r, 0.0f, 3.0f) : INFINITY};
         }
-        fn_prims p = {t, (uint32_t)nt, sph, (uint32_t)ns};
+        fn_prims p = {t, (uint32_t)nt, sph, (uint32_t)ns, NULL, 0};
         param deep[] = {{"traversal_cost", 0.01}};
         compare_rays(&p, rays, nrays, deep, sc % 2, "quantised");
     }
@@ -320,7 +320,7 @@ static void test_coincident_and_straddling(void **state)
         tris[ncopies + nbig + i] = (fn_triangle){fn_add(c, random_point(&r, 0.3f)),
                                                  fn_add(c, random_point(&r, 0.3f)), fn_add(c, random_point(&r, 0.3f))};
     }
-    fn_prims p = {tris, n, NULL, 0};
+    fn_prims p = {tris, n, NULL, 0, NULL, 0};
     const double caps[] = {8, 2, 1};
     for (size_t c = 0; c < sizeof caps / sizeof caps[0]; ++c) {
         fn_context *ctx = fn_context_create();
@@ -401,7 +401,7 @@ static void test_flat_scenes(void **state)
             }
             rays[i] = (fn_ray){o, d, 0.0f, INFINITY};
         }
-        fn_prims p = {tris, n, NULL, 0};
+        fn_prims p = {tris, n, NULL, 0, NULL, 0};
         const char *what = variant == 0 ? "flat z" : (variant == 1 ? "thin z" : "flat x");
         int hits = compare_rays(&p, rays, nrays, NULL, 0, what);
         assert_true(hits > nrays / 20);
@@ -435,7 +435,7 @@ static void test_extreme_scales(void **state)
                 rays[i].dir = fn_v3(0.0f, i % 10 == 0 ? 1.0f : -1.0f, 0.0f);
             }
         }
-        fn_prims p = {tris, n, spheres, ns};
+        fn_prims p = {tris, n, spheres, ns, NULL, 0};
         int hits = compare_rays(&p, rays, nrays, NULL, 0, k == 0 ? "tiny" : "huge");
         assert_true(hits > nrays / 10);
     }
@@ -469,7 +469,7 @@ static void test_params(void **state)
     for (int i = 0; i < 30; ++i) {
         spheres[i] = (fn_sphere){random_point(&r, 8.0f), uniform(&r, 0.1f, 1.0f)};
     }
-    fn_prims p = {tris, n, spheres, 30};
+    fn_prims p = {tris, n, spheres, 30, NULL, 0};
     fn_accel_stats st;
 
     param shallow[] = {{"max_depth", 1}};
@@ -525,7 +525,7 @@ static void test_sah_beats_brute(void **state)
         tris[i] = (fn_triangle){fn_add(c, random_point(&r, 0.3f)), fn_add(c, random_point(&r, 0.3f)),
                                 fn_add(c, random_point(&r, 0.3f))};
     }
-    fn_prims p = {tris, n, NULL, 0};
+    fn_prims p = {tris, n, NULL, 0, NULL, 0};
     fn_context *ctx = fn_context_create();
     fn_accel *ref = build(ctx, "brute", &p, NULL, 0);
     fn_accel *kd = build(ctx, "kdtree", &p, NULL, 0);
@@ -562,7 +562,8 @@ static void test_tiny_inputs(void **state)
     fn_sphere sph = {fn_v3(0, 0, 0), 1.0f};
     fn_sphere dots[2] = {{fn_v3(1, 1, 1), 0.0f}, {fn_v3(1, 1, 1), 0.0f}};
     const fn_prims cases[] = {
-        {NULL, 0, NULL, 0}, {&tri, 1, NULL, 0}, {NULL, 0, &sph, 1}, {line, 3, NULL, 0}, {&tri, 1, dots, 2},
+        {NULL, 0, NULL, 0, NULL, 0}, {&tri, 1, NULL, 0, NULL, 0}, {NULL, 0, &sph, 1, NULL, 0}, {line, 3, NULL, 0, NULL, 0},
+        {&tri, 1, dots, 2, NULL, 0},
     };
     enum { nrays = 2000 };
     fn_ray *rays = malloc(nrays * sizeof *rays);

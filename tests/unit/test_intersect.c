@@ -480,7 +480,7 @@ static void test_prims_dispatch(void **state)
         {{0, 0, 8}, 1.0f},   /* 2: hit at t = 7 */
         {{0, 0, 2}, 0.5f},   /* 3: hit at t = 1.5 */
     };
-    fn_prims p = {tris, 2, sph, 2};
+    fn_prims p = {tris, 2, sph, 2, NULL, 0};
     assert_int_equal(fn_prims_count(&p), 4);
     fn_ray r = make_ray(fn_v3(0, 0, 0), fn_v3(0, 0, 1), 0.0f, INFINITY);
     fn_hit h;
@@ -518,7 +518,7 @@ static void test_prims_dispatch(void **state)
     assert_v3_near(b3.lo, fn_v3(-0.5f, -0.5f, 1.5f), 0.0);
     assert_v3_near(b3.hi, fn_v3(0.5f, 0.5f, 2.5f), 0.0);
     /* Spheres only. */
-    fn_prims s_only = {NULL, 0, sph, 2};
+    fn_prims s_only = {NULL, 0, sph, 2, NULL, 0};
     r.tmax = INFINITY;
     assert_true(fn_prims_intersect(&s_only, 0, &r, &h));
     assert_feq(h.t, 7.0f);
@@ -530,7 +530,7 @@ static void test_surface_point_and_offset(void **state)
     (void)state;
     fn_triangle tri = {{0, 0, 3}, {1, 0, 3}, {0, 1, 3}};
     fn_sphere sph = {{0, 0, 10}, 2};
-    fn_prims p = {&tri, 1, &sph, 1};
+    fn_prims p = {&tri, 1, &sph, 1, NULL, 0};
     fn_ray r = make_ray(fn_v3(0.25f, 0.5f, 4), fn_v3(0, 0, -1), 0.0f, INFINITY);
     fn_hit h;
     assert_true(fn_prims_intersect(&p, 0, &r, &h));
@@ -550,7 +550,7 @@ static void test_surface_point_and_offset(void **state)
     assert_true(down.z < 3.0f && down.z > 2.99999f);
     /* Exact zero error (vertices on z = 0): the point itself is a valid origin. */
     fn_triangle flat = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
-    fn_prims pf = {&flat, 1, NULL, 0};
+    fn_prims pf = {&flat, 1, NULL, 0, NULL, 0};
     r = make_ray(fn_v3(0.25f, 0.5f, 1), fn_v3(0, 0, -1), 0.0f, INFINITY);
     assert_true(fn_prims_intersect(&pf, 0, &r, &h));
     sp = fn_prims_surface_point(&pf, &r, &h);
@@ -584,7 +584,7 @@ static void test_triangle_reintersect(void **state)
         fn_vec3 target = lerp3(&tri, b1, b2);
         fn_vec3 o = p_exp(&r);
         fn_ray ray = make_ray(o, fn_sub(target, o), 0.0f, INFINITY);
-        fn_prims p = {&tri, 1, NULL, 0};
+        fn_prims p = {&tri, 1, NULL, 0, NULL, 0};
         fn_hit h;
         if (!fn_prims_intersect(&p, 0, &ray, &h)) {
             continue;
@@ -625,7 +625,7 @@ static void test_sphere_reintersect(void **state)
         fn_vec3 on = fn_add(s.centre, fn_scale(fn_sample_uniform_sphere(fn_rng_float(&r), fn_rng_float(&r)), s.radius));
         fn_vec3 o = p_exp(&r);
         fn_ray ray = make_ray(o, fn_sub(on, o), 0.0f, INFINITY);
-        fn_prims p = {NULL, 0, &s, 1};
+        fn_prims p = {NULL, 0, &s, 1, NULL, 0};
         fn_hit h;
         if (!fn_prims_intersect(&p, 0, &ray, &h)) {
             continue;

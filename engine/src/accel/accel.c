@@ -10,6 +10,8 @@ struct fn_accel {
     const char *name;
     fn_context *ctx;
     const fn_prims *prims;
+    fn_prims core; /* the triangles and spheres: what the backend is built over */
+    bool have_core;
     void *impl;
     fn_bbox bounds;
     fn_accel_stats stats;
@@ -87,20 +89,24 @@ static double now_seconds(void)
 
 fn_status fn_accel_build(fn_accel *a, const fn_prims *prims)
 {
-    if (a->built) {
+    if (a->built && a->have_core) {
         a->backend->release(a->impl);
-        a->impl = NULL;
-        a->built = false;
     }
+    a->impl = NULL;
+    a->built = false;
     memset(&a->stats, 0, sizeof a->stats);
     a->prims = prims;
+    a->core = *prims;
+    a->core.surfaces = NULL;
+    a->core.nsurfaces = 0;
+    a->have_core = fn_prims_count(&a->core) > 0 || prims->nsurfaces == 0;
     a->bounds = fn_bbox_empty();
     uint32_t n = fn_prims_count(prims);
     for (uint32_t i = 0; i < n; ++i) {
         a->bounds = fn_bbox_union(a->bounds, fn_prims_bounds_of(prims, i));
     }
     double t0 = now_seconds();
-    fn_status st = a->backend->build(a->ctx, prims, &a->params, &a->impl, &a->stats);
+    fn_status st = a->have_core ? a->backend->build(a->ctx, &a->core, &a->params, &a->impl, &a->stats) : FN_OK;
     a->stats.build_seconds = now_seconds() - t0;
     a->built = st == FN_OK;
     return st;
@@ -111,7 +117,7 @@ void fn_accel_release(fn_accel *a)
     if (!a) {
         return;
     }
-    if (a->built) {
+    if (a->built && a->have_core) {
         a->backend->release(a->impl);
     }
     free(a);
@@ -119,26 +125,72 @@ void fn_accel_release(fn_accel *a)
 
 const char *fn_accel_name(const fn_accel *a) { return a->name; }
 
-bool fn_accel_closest_hit(const fn_accel *a, const fn_ray *ray, fn_hit *hit)
+/* The backend over the triangles and spheres, then each analytic surface nearer than its hit. */
+static bool closest(const fn_accel *a, const fn_ray *ray, fn_hit *hit, fn_trace_counts *counts)
 {
-    return a->built && a->backend->closest_hit(a->impl, a->prims, ray, hit, NULL);
+    if (!a->built) {
+        return false;
+    }
+    bool found = a->have_core && a->backend->closest_hit(a->impl, &a->core, ray, hit, counts);
+    const fn_prims *p = a->prims;
+    if (p->nsurfaces == 0) {
+        return found;
+    }
+    fn_ray r = *ray;
+    if (found) {
+        r.tmax = hit->t;
+    }
+    uint32_t base = p->ntriangles + p->nspheres;
+    for (uint32_t i = 0; i < p->nsurfaces; ++i) {
+        fn_hit h;
+        if (fn_prims_intersect(p, base + i, &r, &h)) {
+            *hit = h;
+            r.tmax = h.t;
+            found = true;
+        }
+    }
+    if (counts) {
+        counts->prims_tested += p->nsurfaces;
+    }
+    return found;
 }
 
-bool fn_accel_any_hit(const fn_accel *a, const fn_ray *ray)
+static bool any(const fn_accel *a, const fn_ray *ray, fn_trace_counts *counts)
 {
-    return a->built && a->backend->any_hit(a->impl, a->prims, ray, NULL);
+    if (!a->built) {
+        return false;
+    }
+    if (a->have_core && a->backend->any_hit(a->impl, &a->core, ray, counts)) {
+        return true;
+    }
+    const fn_prims *p = a->prims;
+    uint32_t base = p->ntriangles + p->nspheres;
+    for (uint32_t i = 0; i < p->nsurfaces; ++i) {
+        fn_hit h;
+        if (counts) {
+            counts->prims_tested++;
+        }
+        if (fn_prims_intersect(p, base + i, ray, &h)) {
+            return true;
+        }
+    }
+    return false;
 }
+
+bool fn_accel_closest_hit(const fn_accel *a, const fn_ray *ray, fn_hit *hit) { return closest(a, ray, hit, NULL); }
+
+bool fn_accel_any_hit(const fn_accel *a, const fn_ray *ray) { return any(a, ray, NULL); }
 
 bool fn_accel_closest_hit_counted(const fn_accel *a, const fn_ray *ray, fn_hit *hit, fn_trace_counts *counts)
 {
     counts->rays++;
-    return a->built && a->backend->closest_hit(a->impl, a->prims, ray, hit, counts);
+    return closest(a, ray, hit, counts);
 }
 
 bool fn_accel_any_hit_counted(const fn_accel *a, const fn_ray *ray, fn_trace_counts *counts)
 {
     counts->rays++;
-    return a->built && a->backend->any_hit(a->impl, a->prims, ray, counts);
+    return any(a, ray, counts);
 }
 
 fn_bbox fn_accel_bounds(const fn_accel *a) { return a->bounds; }

@@ -356,7 +356,7 @@ fn_status fn_bench_run(fn_context *ctx, const fn_bench_config *config, fn_bench_
             if (st != FN_OK) {
                 break;
             }
-            fn_prims prims = {proc.triangles, proc.ntriangles, NULL, 0};
+            fn_prims prims = {proc.triangles, proc.ntriangles, NULL, 0, NULL, 0};
             ray_set sets[NSETS] = {{NULL, 0}};
             fn_accel *tracer = NULL;
             st = fn_accel_create(ctx, "bvh-median", &tracer);

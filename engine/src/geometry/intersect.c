@@ -140,14 +140,25 @@ fn_bbox fn_prims_bounds_of(const fn_prims *p, uint32_t prim)
     if (prim < p->ntriangles) {
         return fn_triangle_bounds(&p->triangles[prim]);
     }
+    if (prim - p->ntriangles >= p->nspheres) {
+        const fn_surface *s = &p->surfaces[prim - p->ntriangles - p->nspheres];
+        return s->ops->bounds(s->data);
+    }
     return fn_sphere_bounds(&p->spheres[prim - p->ntriangles]);
 }
 
 bool fn_prims_intersect(const fn_prims *p, uint32_t prim, const fn_ray *ray, fn_hit *hit)
 {
     float t, u = 0.0f, v = 0.0f;
-    bool found = prim < p->ntriangles ? fn_intersect_triangle(&p->triangles[prim], ray, &t, &u, &v)
-                                      : fn_intersect_sphere(&p->spheres[prim - p->ntriangles], ray, &t);
+    bool found;
+    if (prim < p->ntriangles) {
+        found = fn_intersect_triangle(&p->triangles[prim], ray, &t, &u, &v);
+    } else if (prim - p->ntriangles < p->nspheres) {
+        found = fn_intersect_sphere(&p->spheres[prim - p->ntriangles], ray, &t);
+    } else {
+        const fn_surface *s = &p->surfaces[prim - p->ntriangles - p->nspheres];
+        found = s->ops->intersect(s->data, ray, &t);
+    }
     if (found) {
         hit->t = t;
         hit->u = u;
@@ -167,6 +178,13 @@ fn_surface_point fn_prims_surface_point(const fn_prims *p, const fn_ray *ray, co
         sp.p = fn_add(fn_add(a, b), c);
         sp.p_error = fn_scale(fn_add(fn_add(fn_vabs(a), fn_vabs(b)), fn_vabs(c)), fn_gamma(7));
         sp.n = fn_triangle_normal(tri);
+    } else if (hit->prim - p->ntriangles >= p->nspheres) {
+        const fn_surface *s = &p->surfaces[hit->prim - p->ntriangles - p->nspheres];
+        sp.p = fn_add(ray->org, fn_scale(ray->dir, hit->t));
+        sp.n = s->ops->normal(s->data, sp.p);
+        /* the root finder's or sphere tracer's tolerance, beyond the rounding of the point */
+        float tol = s->ops->tolerance(s->data);
+        sp.p_error = fn_add(fn_scale(fn_add(fn_vabs(ray->org), fn_vabs(sp.p)), fn_gamma(4)), fn_v3(tol, tol, tol));
     } else {
         const fn_sphere *s = &p->spheres[hit->prim - p->ntriangles];
         fn_vec3 q = fn_add(ray->org, fn_scale(ray->dir, hit->t));

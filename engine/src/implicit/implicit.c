@@ -145,3 +145,33 @@ bool fn_implicit_intersect(const fn_implicit *s, const fn_ray *ray, float *t, fn
     *normal = fn_v3((float)(n.x / len), (float)(n.y / len), (float)(n.z / len));
     return true;
 }
+
+/* The primitive-list view. */
+
+static fn_bbox surf_bounds(const void *s) { return ((const fn_implicit *)s)->bounds; }
+
+static bool surf_intersect(const void *s, const fn_ray *ray, float *t)
+{
+    fn_vec3 n;
+    return fn_implicit_intersect(s, ray, t, &n);
+}
+
+static fn_vec3 surf_normal(const void *data, fn_vec3 p)
+{
+    const fn_implicit *s = data;
+    fn_d3v g = s->kind->gradient(s->data, d3v(p));
+    double len = d3v_len(g);
+    return len > 0.0 ? fn_v3((float)(g.x / len), (float)(g.y / len), (float)(g.z / len)) : fn_v3(0.0f, 0.0f, 1.0f);
+}
+
+/* Hits lie within the sphere tracer's tolerance or the root finder's, both relative to the bounds;
+ * twice the larger, for the offset of new rays. */
+static float surf_tolerance(const void *data)
+{
+    const fn_implicit *s = data;
+    return (float)(2.0 * FN_SDF_HIT_TOLERANCE * fn_length(fn_sub(s->bounds.hi, s->bounds.lo)));
+}
+
+static const fn_surface_ops surface_ops = {surf_bounds, surf_intersect, surf_normal, surf_tolerance};
+
+fn_surface fn_implicit_surface(const fn_implicit *s) { return (fn_surface){&surface_ops, s}; }

@@ -37,6 +37,12 @@ void fn_scene_release(fn_scene *s)
     free(s->triangle_material);
     free(s->spheres);
     free(s->sphere_material);
+    for (uint32_t i = 0; i < s->nsurfaces; ++i) {
+        fn_implicit_release(s->implicits[i]);
+    }
+    free(s->implicits);
+    free(s->surfaces);
+    free(s->surface_material);
     free(s->emitters);
     free(s->emitter_cdf);
     free(s->path);
@@ -105,6 +111,30 @@ fn_status fn_scene_add_sphere(fn_scene *s, const fn_sphere *sp, uint32_t materia
     return FN_OK;
 }
 
+fn_status fn_scene_add_implicit(fn_scene *s, fn_implicit *solid, uint32_t material)
+{
+    if (material >= s->nmaterials) {
+        fn_implicit_release(solid);
+        return fn_fail(s->ctx, FN_ERROR_INPUT, "implicit surface refers to material %u of %u", material, s->nmaterials);
+    }
+    if (fn_material_is_emissive(s->materials[material])) {
+        fn_implicit_release(solid);
+        return fn_fail(s->ctx, FN_ERROR_INPUT, "implicit surfaces cannot emit (they are not sampled as lights)");
+    }
+    uint32_t cap = s->cap_surfaces, cap2 = s->cap_surfaces;
+    if (!grow((void **)&s->implicits, &cap, s->nsurfaces, sizeof *s->implicits) ||
+        !grow((void **)&s->surfaces, &cap2, s->nsurfaces, sizeof *s->surfaces) ||
+        !grow((void **)&s->surface_material, &s->cap_surfaces, s->nsurfaces, sizeof *s->surface_material)) {
+        fn_implicit_release(solid);
+        return fn_fail(s->ctx, FN_ERROR_MEMORY, "out of memory adding surface %u", s->nsurfaces);
+    }
+    s->implicits[s->nsurfaces] = solid;
+    s->surfaces[s->nsurfaces] = fn_implicit_surface(solid);
+    s->surface_material[s->nsurfaces] = material;
+    s->nsurfaces++;
+    return FN_OK;
+}
+
 void fn_scene_set_camera(fn_scene *s, const fn_camera *cam)
 {
     s->camera = *cam;
@@ -131,7 +161,9 @@ fn_status fn_scene_set_source(fn_scene *s, const char *path, const char *hash)
 
 const fn_material *fn_scene_prim_material(const fn_scene *s, uint32_t prim)
 {
-    uint32_t id = prim < s->ntriangles ? s->triangle_material[prim] : s->sphere_material[prim - s->ntriangles];
+    uint32_t id = prim < s->ntriangles ? s->triangle_material[prim]
+                  : (prim - s->ntriangles < s->nspheres ? s->sphere_material[prim - s->ntriangles]
+                                                        : s->surface_material[prim - s->ntriangles - s->nspheres]);
     return s->materials[id];
 }
 
@@ -152,7 +184,7 @@ fn_status fn_scene_commit(fn_scene *s)
     if (!s->has_camera) {
         return fn_fail(s->ctx, FN_ERROR_INPUT, "scene has no camera");
     }
-    s->prims = (fn_prims){s->triangles, s->ntriangles, s->spheres, s->nspheres};
+    s->prims = (fn_prims){s->triangles, s->ntriangles, s->spheres, s->nspheres, s->surfaces, s->nsurfaces};
     uint32_t n = fn_prims_count(&s->prims);
     uint32_t count = 0;
     for (uint32_t i = 0; i < n; ++i) {

@@ -2,6 +2,7 @@
 #ifndef FN_SCENE_IMPL_H
 #define FN_SCENE_IMPL_H
 
+#include "fn_implicit.h"
 #include "fn_scene.h"
 
 struct fn_scene {
@@ -23,6 +24,11 @@ struct fn_scene {
     fn_sphere *spheres;
     uint32_t *sphere_material;
     uint32_t nspheres, cap_spheres;
+
+    fn_implicit **implicits; /* owned; the surfaces view them */
+    fn_surface *surfaces;
+    uint32_t *surface_material;
+    uint32_t nsurfaces, cap_surfaces;
 
     fn_prims prims;
 

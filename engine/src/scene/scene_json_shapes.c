@@ -5,6 +5,7 @@
 
 #include "fn_curve.h"
 #include "fn_halfedge.h"
+#include "fn_implicit.h"
 #include "fn_mesh.h"
 #include "fn_mesh_process.h"
 #include "fn_patch.h"
@@ -509,6 +510,196 @@ static fn_status parse_point_cloud(const fn_shape_source *src, json_t *shape, co
     return st;
 }
 
+/* Implicit solids. */
+
+static fn_status get_point(const fn_shape_source *src, json_t *obj, const char *field, const char *key, fn_vec3 *out)
+{
+    char sub[760];
+    snprintf(sub, sizeof sub, "%s.%s", field, key);
+    json_t *v = json_object_get(obj, key);
+    if (!v) {
+        return bad(src, sub, "missing", NULL);
+    }
+    double t[3];
+    fn_status st = get_triple(src, v, sub, t);
+    *out = fn_v3((float)t[0], (float)t[1], (float)t[2]);
+    return st;
+}
+
+static fn_status get_object_field(const fn_shape_source *src, json_t *obj, const char *field, const char *key,
+                                  json_t **out, char *sub, size_t cap)
+{
+    snprintf(sub, cap, "%s.%s", field, key);
+    *out = json_object_get(obj, key);
+    if (!*out || !json_is_object(*out)) {
+        return bad(src, sub, *out ? "expected an object" : "missing", NULL);
+    }
+    return FN_OK;
+}
+
+/* A distance tree: {"op": "sphere" | "box" | "torus" | "mandelbulb" | "union" | "intersection" |
+ * "difference" | "smooth-union", ...}. */
+static fn_status parse_sdf(const fn_shape_source *src, json_t *node, const char *field, int depth, fn_sdf **out)
+{
+    *out = NULL;
+    if (!json_is_object(node)) {
+        return bad(src, field, "expected an object", NULL);
+    }
+    if (depth > 64) {
+        return bad(src, field, "distance tree nested too deeply", NULL);
+    }
+    char sub[760];
+    snprintf(sub, sizeof sub, "%s.op", field);
+    json_t *opv = json_object_get(node, "op");
+    const char *op = opv && json_is_string(opv) ? json_string_value(opv) : NULL;
+    if (!op) {
+        return bad(src, sub, opv ? "expected a string" : "missing", NULL);
+    }
+    fn_status st = FN_OK;
+    fn_vec3 c = fn_v3(0, 0, 0);
+    double a = 0.0, b = 0.0;
+    if (strcmp(op, "sphere") == 0) {
+        static const char *const keys[] = {"op", "centre", "radius", NULL};
+        st = check_keys(src, node, field, keys);
+        if (st == FN_OK) st = get_point(src, node, field, "centre", &c);
+        if (st == FN_OK) st = get_positive(src, node, field, "radius", true, &a);
+        if (st == FN_OK) st = fn_sdf_sphere(src->ctx, c, (float)a, out);
+    } else if (strcmp(op, "box") == 0) {
+        static const char *const keys[] = {"op", "centre", "half_size", "rounding", NULL};
+        fn_vec3 h = fn_v3(0, 0, 0);
+        st = check_keys(src, node, field, keys);
+        if (st == FN_OK) st = get_point(src, node, field, "centre", &c);
+        if (st == FN_OK) st = get_point(src, node, field, "half_size", &h);
+        if (st == FN_OK) st = get_number(src, node, field, "rounding", false, &a);
+        if (st == FN_OK) st = fn_sdf_box(src->ctx, c, h, (float)a, out);
+    } else if (strcmp(op, "torus") == 0) {
+        static const char *const keys[] = {"op", "centre", "major", "minor", NULL};
+        st = check_keys(src, node, field, keys);
+        if (st == FN_OK) st = get_point(src, node, field, "centre", &c);
+        if (st == FN_OK) st = get_positive(src, node, field, "major", true, &a);
+        if (st == FN_OK) st = get_positive(src, node, field, "minor", true, &b);
+        if (st == FN_OK) st = fn_sdf_torus(src->ctx, c, (float)a, (float)b, out);
+    } else if (strcmp(op, "mandelbulb") == 0) {
+        static const char *const keys[] = {"op", "centre", "scale", "power", "iterations", NULL};
+        uint32_t it = 12;
+        a = 1.0;
+        b = 8.0;
+        st = check_keys(src, node, field, keys);
+        if (st == FN_OK) st = get_point(src, node, field, "centre", &c);
+        if (st == FN_OK) st = get_positive(src, node, field, "scale", false, &a);
+        if (st == FN_OK) st = get_positive(src, node, field, "power", false, &b);
+        if (st == FN_OK) st = get_count(src, node, field, "iterations", 1, 64, &it);
+        if (st == FN_OK) st = fn_sdf_mandelbulb(src->ctx, c, (float)a, (float)b, it, out);
+    } else {
+        static const char *const keys[] = {"op", "a", "b", "k", NULL};
+        st = check_keys(src, node, field, keys);
+        json_t *ja = NULL, *jb = NULL;
+        char fa[800], fb[800];
+        if (st == FN_OK) st = get_object_field(src, node, field, "a", &ja, fa, sizeof fa);
+        if (st == FN_OK) st = get_object_field(src, node, field, "b", &jb, fb, sizeof fb);
+        if (st == FN_OK) st = get_number(src, node, field, "k", false, &a);
+        fn_sdf *l = NULL, *r = NULL;
+        if (st == FN_OK) st = parse_sdf(src, ja, fa, depth + 1, &l);
+        if (st == FN_OK) st = parse_sdf(src, jb, fb, depth + 1, &r);
+        if (st == FN_OK) {
+            st = fn_sdf_combine(src->ctx, op, (float)a, l, r, out);
+        } else {
+            fn_sdf_release(l);
+            fn_sdf_release(r);
+        }
+        return st == FN_OK ? st : with_field(src, field, st);
+    }
+    return st == FN_OK || !strstr(fn_context_error(src->ctx), src->file) ? with_field(src, field, st) : st;
+}
+
+/* A solid: {"type": "torus" | "heart" | "sdf" | "level-set" | "csg", ...} (material and name
+ * belong to the shape). */
+static fn_status parse_solid(const fn_shape_source *src, json_t *obj, const char *field, const char *type, int depth,
+                             fn_implicit **out)
+{
+    *out = NULL;
+    fn_status st = FN_OK;
+    fn_vec3 c = fn_v3(0, 0, 0);
+    double a = 0.0, b = 0.0;
+    if (depth > 32) {
+        return bad(src, field, "CSG nested too deeply", NULL);
+    }
+    if (strcmp(type, "torus") == 0) {
+        static const char *const keys[] = {"type", "material", "name", "centre", "major", "minor", NULL};
+        st = check_keys(src, obj, field, keys);
+        if (st == FN_OK) st = get_point(src, obj, field, "centre", &c);
+        if (st == FN_OK) st = get_positive(src, obj, field, "major", true, &a);
+        if (st == FN_OK) st = get_positive(src, obj, field, "minor", true, &b);
+        if (st == FN_OK) st = with_field(src, field, fn_implicit_torus(src->ctx, c, (float)a, (float)b, out));
+    } else if (strcmp(type, "heart") == 0) {
+        static const char *const keys[] = {"type", "material", "name", "centre", "scale", NULL};
+        a = 1.0;
+        st = check_keys(src, obj, field, keys);
+        if (st == FN_OK) st = get_point(src, obj, field, "centre", &c);
+        if (st == FN_OK) st = get_positive(src, obj, field, "scale", false, &a);
+        if (st == FN_OK) st = with_field(src, field, fn_implicit_heart(src->ctx, c, (float)a, out));
+    } else if (strcmp(type, "sdf") == 0 || strcmp(type, "level-set") == 0) {
+        bool level = type[0] == 'l';
+        static const char *const sdf_keys[] = {"type", "material", "name", "sdf", NULL};
+        static const char *const ls_keys[] = {"type", "material", "name", "sdf", "min", "max", "resolution", NULL};
+        st = check_keys(src, obj, field, level ? ls_keys : sdf_keys);
+        json_t *node = NULL;
+        char sub[800];
+        fn_sdf *tree = NULL;
+        if (st == FN_OK) st = get_object_field(src, obj, field, "sdf", &node, sub, sizeof sub);
+        if (st == FN_OK) st = parse_sdf(src, node, sub, 0, &tree);
+        if (st == FN_OK && !level) {
+            return with_field(src, field, fn_implicit_sdf(src->ctx, tree, out));
+        }
+        fn_vec3 lo = fn_v3(0, 0, 0), hi = fn_v3(0, 0, 0);
+        uint32_t n = 64;
+        if (st == FN_OK) st = get_point(src, obj, field, "min", &lo);
+        if (st == FN_OK) st = get_point(src, obj, field, "max", &hi);
+        if (st == FN_OK) st = get_count(src, obj, field, "resolution", 2, 512, &n);
+        if (st == FN_OK) st = with_field(src, field, fn_implicit_level_set_from_sdf(src->ctx, tree, (fn_bbox){lo, hi}, n, out));
+        fn_sdf_release(tree);
+    } else if (strcmp(type, "csg") == 0) {
+        static const char *const keys[] = {"type", "material", "name", "op", "a", "b", NULL};
+        st = check_keys(src, obj, field, keys);
+        json_t *ja = NULL, *jb = NULL, *opv = json_object_get(obj, "op");
+        char fa[800], fb[800], sub[1024];
+        snprintf(sub, sizeof sub, "%s.op", field);
+        if (st == FN_OK && !(opv && json_is_string(opv))) st = bad(src, sub, opv ? "expected a string" : "missing", NULL);
+        if (st == FN_OK) st = get_object_field(src, obj, field, "a", &ja, fa, sizeof fa);
+        if (st == FN_OK) st = get_object_field(src, obj, field, "b", &jb, fb, sizeof fb);
+        fn_implicit *l = NULL, *r = NULL;
+        const char *ta = NULL, *tb = NULL;
+        json_t *tav = ja ? json_object_get(ja, "type") : NULL, *tbv = jb ? json_object_get(jb, "type") : NULL;
+        if (st == FN_OK) {
+            ta = tav && json_is_string(tav) ? json_string_value(tav) : NULL;
+            tb = tbv && json_is_string(tbv) ? json_string_value(tbv) : NULL;
+            if (!ta || !tb) {
+                snprintf(sub, sizeof sub, "%s.type", ta ? fb : fa);
+                st = bad(src, sub, "missing or not a string", NULL);
+            }
+        }
+        if (st == FN_OK) st = parse_solid(src, ja, fa, ta, depth + 1, &l);
+        if (st == FN_OK) st = parse_solid(src, jb, fb, tb, depth + 1, &r);
+        if (st == FN_OK) {
+            st = with_field(src, field, fn_implicit_csg(src->ctx, json_string_value(opv), l, r, out));
+        } else {
+            fn_implicit_release(l);
+            fn_implicit_release(r);
+        }
+    } else {
+        char sub[760];
+        snprintf(sub, sizeof sub, "%s.type", field);
+        st = bad(src, sub, "unknown solid type (known: torus, heart, sdf, level-set, csg): ", type);
+    }
+    return st;
+}
+
+static bool is_solid_type(const char *type)
+{
+    return strcmp(type, "torus") == 0 || strcmp(type, "heart") == 0 || strcmp(type, "sdf") == 0 ||
+           strcmp(type, "level-set") == 0 || strcmp(type, "csg") == 0;
+}
+
 fn_status fn_scene_json_extra_shape(const fn_shape_source *src, const char *type, json_t *shape, const char *field,
                                     uint32_t material, bool *handled)
 {
@@ -518,6 +709,11 @@ fn_status fn_scene_json_extra_shape(const fn_shape_source *src, const char *type
     }
     if (strcmp(type, "bezier-patches") == 0) {
         return parse_patches(src, shape, field, material);
+    }
+    if (is_solid_type(type)) {
+        fn_implicit *solid = NULL;
+        fn_status st = parse_solid(src, shape, field, type, 0, &solid);
+        return st == FN_OK ? with_field(src, field, fn_scene_add_implicit(src->scene, solid, material)) : st;
     }
     if (strcmp(type, "point-cloud") == 0) {
         return parse_point_cloud(src, shape, field, material);
