@@ -29,6 +29,26 @@ add_library(furnace_engine STATIC
   src/lights/environment.c
   src/lights/area_triangle.c
   src/lights/area_sphere.c
+  src/scene/scene_json_shapes.c
+  src/curves/curve.c
+  src/curves/bezier.c
+  src/curves/bspline.c
+  src/curves/nurbs.c
+  src/curves/patch.c
+  src/mesh/mesh.c
+  src/mesh/mesh_io.c
+  src/mesh/halfedge.c
+  src/mesh/mesh_op.c
+  src/mesh/loop.c
+  src/mesh/catmull_clark.c
+  src/mesh/qem.c
+  src/mesh/taubin.c
+  src/implicit/implicit.c
+  src/implicit/torus.c
+  src/implicit/heart.c
+  src/implicit/sdf.c
+  src/implicit/csg.c
+  src/implicit/level_set.c
   src/accel/accel.c
   src/accel/brute.c
   src/accel/bvh_binary.c
@@ -68,7 +88,7 @@ target_link_libraries(furnace_engine
   PRIVATE PkgConfig::JANSSON PkgConfig::ASSIMP PkgConfig::OIIO PkgConfig::LIBCRYPTO)
 
 add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c cli/cmd_trace.c cli/cmd_compare.c
-  cli/cmd_suite.c cli/cmd_report.c)
+  cli/cmd_suite.c cli/cmd_report.c cli/cmd_mesh.c)
 target_link_libraries(furnace PRIVATE furnace_engine furnace_harness)
 target_include_directories(furnace PRIVATE cli)
 set_target_properties(furnace PROPERTIES LINKER_LANGUAGE CXX RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

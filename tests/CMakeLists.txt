@@ -34,6 +34,11 @@ furnace_unit_test(test_analytic)
 furnace_unit_test(test_lights_textures)
 furnace_unit_test(test_path_variants)
 furnace_unit_test(test_compare)
+furnace_unit_test(test_curves)
+furnace_unit_test(test_patches)
+furnace_unit_test(test_mesh)
+furnace_unit_test(test_points)
+furnace_unit_test(test_implicit)
 
 # Command-line behaviour: exit codes, messages, no partial output.
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_errors.sh
@@ -78,3 +83,7 @@ if(FURNACE_MPI)
            ${MPIEXEC_EXECUTABLE})
   set_tests_properties(mpi_render PROPERTIES LABELS mpi TIMEOUT 600)
 endif()
+add_test(NAME cli_geometry COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_geometry.sh
+         $<TARGET_FILE:furnace> ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_SOURCE_DIR}/data
+         ${CMAKE_CURRENT_BINARY_DIR}/cli_geometry)
+set_tests_properties(cli_geometry PROPERTIES LABELS cli)

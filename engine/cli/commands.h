@@ -29,5 +29,7 @@ int cmd_suite(int argc, char **argv);
 void cmd_suite_usage(FILE *out);
 int cmd_report(int argc, char **argv);
 void cmd_report_usage(FILE *out);
+int cmd_mesh(int argc, char **argv);
+void cmd_mesh_usage(FILE *out);
 
 #endif

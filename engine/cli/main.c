@@ -16,6 +16,7 @@ static const fn_command commands[] = {
      cmd_compare_usage},
     {"suite", "suite SUITE.json", "run a verification and benchmark suite, write its report", cmd_suite, cmd_suite_usage},
     {"report", "report RUN_DIR", "rewrite a run's HTML report from its results.json", cmd_report, cmd_report_usage},
+    {"mesh", "mesh ACTION IN", "subdivide, simplify or smooth a mesh, write OBJ or PLY", cmd_mesh, cmd_mesh_usage},
 };
 enum { NCOMMANDS = sizeof commands / sizeof commands[0] };
 

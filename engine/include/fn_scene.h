@@ -37,6 +37,10 @@ fn_status fn_scene_set_triangle_uv(fn_scene *scene, uint32_t triangle, const flo
 /* Takes ownership of the texture, also on failure; it lives as long as the scene. */
 fn_status fn_scene_add_texture(fn_scene *scene, fn_texture *tex);
 fn_status fn_scene_add_sphere(fn_scene *scene, const fn_sphere *s, uint32_t material);
+/* Adds an implicit solid (fn_implicit.h) as a primitive after all spheres; takes ownership, also on
+ * failure. Its material must not emit: surfaces are not sampled as lights. */
+typedef struct fn_implicit fn_implicit;
+fn_status fn_scene_add_implicit(fn_scene *scene, fn_implicit *solid, uint32_t material);
 void fn_scene_set_camera(fn_scene *scene, const fn_camera *cam);
 fn_scene_settings *fn_scene_settings_of(fn_scene *scene);
 
