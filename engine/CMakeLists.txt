@@ -39,7 +39,18 @@ add_library(furnace_engine STATIC
   src/image/image.c
   src/image/compare.c
   src/image/oiio_bridge.cpp
+  src/export/export.c
+  src/refs/reference.c
+  src/export/export_blender.c
+  src/export/export_povray.c
+  ${CMAKE_CURRENT_BINARY_DIR}/blender_builder_py.c
 )
+# The Blender exporter's builder script, embedded as a C string.
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/blender_builder_py.c
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/src/export/blender_builder.py
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/blender_builder_py.c -DNAME=fn_blender_builder_py
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/src/export/embed.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/export/blender_builder.py ${CMAKE_CURRENT_SOURCE_DIR}/src/export/embed.cmake)
 target_include_directories(furnace_engine PUBLIC include PRIVATE src)
 target_compile_definitions(furnace_engine PRIVATE FN_VERSION_STRING="${PROJECT_VERSION}")
 find_package(embree 3 REQUIRED)
@@ -48,7 +59,7 @@ target_link_libraries(furnace_engine
   PUBLIC OpenMP::OpenMP_C m
   PRIVATE PkgConfig::JANSSON PkgConfig::ASSIMP PkgConfig::OIIO PkgConfig::LIBCRYPTO)
 
-add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c cli/cmd_trace.c cli/cmd_compare.c)
+add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c cli/cmd_trace.c cli/cmd_compare.c cli/cmd_export.c)
 target_link_libraries(furnace PRIVATE furnace_engine)
 target_include_directories(furnace PRIVATE cli)
 set_target_properties(furnace PROPERTIES LINKER_LANGUAGE CXX RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

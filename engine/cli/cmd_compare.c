@@ -8,10 +8,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <stdint.h>
 
 #include "commands.h"
 #include "fn_compare.h"
 #include "fn_image.h"
+#include "fn_reference.h"
 
 void cmd_compare_usage(FILE *out)
 {
@@ -26,6 +28,13 @@ void cmd_compare_usage(FILE *out)
             "  --min-accept F       fraction of pixel-channels that must accept (default 0.9975)\n"
             "  --rel-tol T          |test - ref| <= T |ref| always accepts (default 1e-5)\n"
             "  --abs-tol T          |test - ref| <= T always accepts (default 0)\n"
+"  --downsample-ref K   box-average K x K blocks of the reference first (a reference at K times the\n"
+            "                       test's size; a box-filtered pixel is the mean of the pixels it covers)\n"
+            "  --ref-variance-scale S  use max(test variance, S x reference variance) as the test's variance, with\n"
+            "                       S = reference samples per test pixel / test spp (robust to heavy tails)\n"
+            "  --block N            side of the blocks of the block level (default 16, 0: none)\n"
+            "  --scene SCENE.json   the scene the reference is of: fail when REF's provenance.json (beside it)\n"
+            "                       records another scene hash (a stale reference)\n"
             "  --allow-stale        do not fail when the two EXRs name different scene hashes\n"
             "  --quiet              print nothing but errors\n"
             "\n"
@@ -35,8 +44,9 @@ void cmd_compare_usage(FILE *out)
 }
 
 typedef struct compare_options {
-    const char *test, *ref, *json, *diff, *zmap;
+    const char *test, *ref, *json, *diff, *zmap, *scene;
     double diff_scale;
+    uint32_t downsample;
     fn_compare_settings settings;
     bool allow_stale, quiet;
 } compare_options;
@@ -57,13 +67,16 @@ static bool parse_number(const char *text, double *out)
 static int parse_options(int argc, char **argv, compare_options *o)
 {
     enum { OPT_JSON = 256, OPT_DIFF, OPT_DIFF_SCALE, OPT_ZMAP, OPT_ALPHA, OPT_MIN_ACCEPT, OPT_REL_TOL, OPT_ABS_TOL,
-           OPT_STALE, OPT_QUIET, OPT_HELP };
+           OPT_STALE, OPT_QUIET, OPT_HELP, OPT_BLOCK, OPT_SCENE, OPT_DOWNSAMPLE, OPT_REFVAR };
     static const struct option longopts[] = {
         {"json", required_argument, NULL, OPT_JSON},         {"diff", required_argument, NULL, OPT_DIFF},
         {"diff-scale", required_argument, NULL, OPT_DIFF_SCALE}, {"zmap", required_argument, NULL, OPT_ZMAP},
         {"alpha", required_argument, NULL, OPT_ALPHA},       {"min-accept", required_argument, NULL, OPT_MIN_ACCEPT},
         {"rel-tol", required_argument, NULL, OPT_REL_TOL},   {"abs-tol", required_argument, NULL, OPT_ABS_TOL},
         {"allow-stale", no_argument, NULL, OPT_STALE},       {"quiet", no_argument, NULL, OPT_QUIET},
+        {"downsample-ref", required_argument, NULL, OPT_DOWNSAMPLE},
+        {"ref-variance-scale", required_argument, NULL, OPT_REFVAR},
+        {"block", required_argument, NULL, OPT_BLOCK},       {"scene", required_argument, NULL, OPT_SCENE},
         {"help", no_argument, NULL, OPT_HELP},               {NULL, 0, NULL, 0}};
     *o = (compare_options){0};
     fn_compare_settings_default(&o->settings);
@@ -71,9 +84,24 @@ static int parse_options(int argc, char **argv, compare_options *o)
     opterr = 0;
     int c;
     while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
-        double *target = NULL;
+        double *target = NULL, block = 0.0;
         const char *flag = NULL;
         switch (c) {
+        case OPT_BLOCK:
+            if (!parse_number(optarg, &block) || block < 0.0 || block > 65536.0 || block != floor(block)) {
+                fprintf(stderr, "furnace compare: invalid value '%s' for --block (want an integer >= 0)\n", optarg);
+                return EXIT_USAGE;
+            }
+            o->settings.block_size = (uint32_t)block;
+            break;
+        case OPT_SCENE: o->scene = optarg; break;
+        case OPT_DOWNSAMPLE:
+            if (!parse_number(optarg, &block) || block < 1.0 || block > 64.0 || block != floor(block)) {
+                fprintf(stderr, "furnace compare: invalid value '%s' for --downsample-ref (want 1 to 64)\n", optarg);
+                return EXIT_USAGE;
+            }
+            o->downsample = (uint32_t)block;
+            break;
         case OPT_JSON: o->json = optarg; break;
         case OPT_DIFF: o->diff = optarg; break;
         case OPT_ZMAP: o->zmap = optarg; break;
@@ -81,6 +109,7 @@ static int parse_options(int argc, char **argv, compare_options *o)
         case OPT_ALPHA: target = &o->settings.alpha, flag = "--alpha"; break;
         case OPT_MIN_ACCEPT: target = &o->settings.min_accept, flag = "--min-accept"; break;
         case OPT_REL_TOL: target = &o->settings.rel_tolerance, flag = "--rel-tol"; break;
+        case OPT_REFVAR: target = &o->settings.ref_variance_scale, flag = "--ref-variance-scale"; break;
         case OPT_ABS_TOL: target = &o->settings.abs_tolerance, flag = "--abs-tol"; break;
         case OPT_STALE: o->allow_stale = true; break;
         case OPT_QUIET: o->quiet = true; break;
@@ -110,11 +139,25 @@ static int parse_options(int argc, char **argv, compare_options *o)
     return -1;
 }
 
-/* Both scene hashes, when both headers have one; *stale tells whether they differ. */
+/* Both scene hashes, when both headers have one; *stale tells whether they differ. With --scene,
+ * the reference's hash comes from provenance.json beside it and must match the scene file. */
 static fn_status check_stale(fn_context *ctx, const compare_options *o, bool *stale, char **th, char **rh)
 {
     *stale = false;
     fn_status st = fn_image_read_attr(ctx, o->test, "furnace:scene_sha256", th);
+    if (st == FN_OK && o->scene) {
+        char prov[4096], recorded[65], current[65];
+        const char *slash = strrchr(o->ref, '/');
+        int dirlen = slash ? (int)(slash - o->ref) : 1;
+        snprintf(prov, sizeof prov, "%.*s/provenance.json", dirlen, slash ? o->ref : ".");
+        st = fn_reference_check(ctx, prov, o->scene, stale, recorded, current);
+        if (st == FN_OK) {
+            *rh = strdup(recorded);
+            /* the test must be a render of the scene as it is now */
+            *stale = *stale || (*th && strcmp(*th, current) != 0);
+        }
+        return st;
+    }
     if (st == FN_OK) {
         st = fn_image_read_attr(ctx, o->ref, "furnace:scene_sha256", rh);
     }
@@ -144,6 +187,11 @@ int cmd_compare(int argc, char **argv)
     if (st == FN_OK) {
         st = fn_image_read_exr(ctx, o.ref, &ref);
     }
+    if (st == FN_OK && o.downsample > 1) {
+        fn_image *full = ref;
+        st = fn_image_downsample(ctx, full, o.downsample, &ref);
+        fn_image_release(full);
+    }
     if (st == FN_OK) {
         st = check_stale(ctx, &o, &stale, &test_hash, &ref_hash);
     }
@@ -170,14 +218,25 @@ int cmd_compare(int argc, char **argv)
         printf("MSE %.6g  RMSE %.6g  relMSE %.6g  SMAPE %.6g  PSNR %.2f dB  max abs error %.6g\n", r.mse, r.rmse,
                r.rel_mse, r.smape, r.psnr, r.max_abs_error);
         if (r.variance_used) {
-            printf("z-test: alpha %.3g (per pixel-channel %.3g, z threshold %.3f), max z %.3f\n", o.settings.alpha,
-                   r.alpha_per_test, r.z_threshold, r.max_z);
+            printf("z-test at family-wise alpha %.3g per level\n", o.settings.alpha);
         } else {
             printf("no variance in either image: tolerance test only (abs %.3g, rel %.3g)\n",
                    o.settings.abs_tolerance, o.settings.rel_tolerance);
         }
-        printf("accepted %" PRIu64 " of %" PRIu64 " pixel-channels (%.4f %%, need %.4f %%)\n", r.accepted,
-               r.pixel_channels, 100.0 * r.accepted_fraction, 100.0 * o.settings.min_accept);
+        for (int l = 0; l < r.nlevels; l++) {
+            const fn_compare_level *lv = &r.levels[l];
+            char what[64];
+            if (l == 0) {
+                snprintf(what, sizeof what, "pixels");
+            } else if (l == r.nlevels - 1) {
+                snprintf(what, sizeof what, "whole image");
+            } else {
+                snprintf(what, sizeof what, "%ux%u blocks", lv->block, lv->block);
+            }
+            printf("%-12s accepted %" PRIu64 " of %" PRIu64 " (%.4f %%, need %.2f %%), z threshold %.3f, max z %.3f%s\n",
+                   what, lv->accepted, lv->tests, 100.0 * lv->accepted_fraction, 100.0 * o.settings.min_accept,
+                   lv->z_threshold, lv->max_z, lv->pass ? "" : "  FAIL");
+        }
         if (r.nonfinite_test || r.nonfinite_ref) {
             printf("non-finite pixel-channels: %" PRIu64 " in the test, %" PRIu64 " in the reference\n",
                    r.nonfinite_test, r.nonfinite_ref);

@@ -32,7 +32,8 @@ void cmd_render_usage(FILE *out)
             "      --max-depth N      bounces after the camera ray\n"
             "      --quiet            no progress or summary\n"
             "      --inject-fault F   testing only: render with a deliberate error (no-light-cosine,\n"
-            "                         no-surface-cosine, no-rr-division) to show that tests catch it\n"
+            "                         no-surface-cosine, no-rr-division, albedo-low, emission-high,\n"
+            "                         swapped-fresnel) to show that tests catch it\n"
             "\n"
             "Flags override the scene file's settings.\n");
 }

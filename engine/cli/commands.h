@@ -25,5 +25,7 @@ int cmd_trace(int argc, char **argv);
 void cmd_trace_usage(FILE *out);
 int cmd_compare(int argc, char **argv);
 void cmd_compare_usage(FILE *out);
+int cmd_export(int argc, char **argv);
+void cmd_export_usage(FILE *out);
 
 #endif

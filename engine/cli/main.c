@@ -14,6 +14,8 @@ static const fn_command commands[] = {
      cmd_trace, cmd_trace_usage},
     {"compare", "compare TEST REF", "compare a render with a reference EXR: metrics and z-test", cmd_compare,
      cmd_compare_usage},
+    {"export", "export --to R SCENE", "convert a scene for Blender Cycles or POV-Ray (reference renders)",
+     cmd_export, cmd_export_usage},
 };
 enum { NCOMMANDS = sizeof commands / sizeof commands[0] };
 

@@ -9,7 +9,11 @@
  * the per-test significance alpha_1 = 1 - (1 - alpha)^(1/N) (Sidak over the N pixel-channels), or
  * when |d| <= abs_tolerance + rel_tolerance |ref| (which decides the pixel-channels where both
  * variances are 0, such as a directly seen emitter, and deterministic references). The images agree
- * when at least min_accept of the pixel-channels accept and no value is NaN or infinite. */
+ * when at least min_accept of the pixel-channels accept and no value is NaN or infinite.
+ * The same test is repeated on the means of block_size x block_size blocks and of the whole image
+ * (variance of a block mean = sum of the pixels' variances / n^2), each level with its own Sidak
+ * correction and the same min_accept: a bias of a fraction of the per-pixel noise over a region,
+ * invisible pixel by pixel, rejects there. The images agree when every level passes. */
 #ifndef FN_COMPARE_H
 #define FN_COMPARE_H
 
@@ -25,7 +29,27 @@ typedef struct fn_compare_settings {
     double rel_tolerance;  /* ... and so does |d| <= rel_tolerance |ref| (1e-5: float rounding) */
     double rel_epsilon;    /* relMSE's denominator offset (0.01) */
     double smape_epsilon;  /* SMAPE's denominator offset (0.01) */
+    uint32_t block_size;   /* side of the blocks of the middle level (16); 0 leaves that level out */
+    /* When > 0, the test's variance is max(var_t, ref_variance_scale x var_r): the reference's
+     * variance scaled to the test's sample count (reference samples per test pixel / test spp), as
+     * Mitsuba 3 does, because a variance estimated from few heavy-tailed samples is often far too
+     * small where a rare bright path was not sampled. 0 (default): the test's own variance. */
+    double ref_variance_scale;
 } fn_compare_settings;
+
+/* One level of the z-test: pixels (block 1), blocks, or the whole image. */
+typedef struct fn_compare_level {
+    uint32_t block;            /* side of its blocks in pixels (the last ones may be cut by the edge) */
+    uint64_t tests;            /* blocks x 3 channels */
+    uint64_t accepted;
+    double accepted_fraction;
+    double alpha_per_test;
+    double z_threshold;
+    double max_z;              /* largest finite z */
+    bool pass;
+} fn_compare_level;
+
+enum { FN_COMPARE_LEVELS = 3 };
 
 void fn_compare_settings_default(fn_compare_settings *s);
 
@@ -42,6 +66,10 @@ typedef struct fn_compare_result {
     double max_z;              /* largest finite z (0 without variances) */
     uint64_t accepted;         /* pixel-channels that accepted (non-finite ones never do) */
     double accepted_fraction;
+    /* levels[0] is the pixel level (the fields above), then blocks and the whole image; nlevels is 3,
+     * or 2 without blocks. */
+    fn_compare_level levels[FN_COMPARE_LEVELS];
+    int nlevels;
     bool pass;
 } fn_compare_result;
 

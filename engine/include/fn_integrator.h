@@ -17,6 +17,9 @@ typedef enum fn_fault {
     FN_FAULT_NO_LIGHT_COSINE,    /* drop cos theta' at the emitter in light sampling */
     FN_FAULT_NO_SURFACE_COSINE,  /* drop cos theta at the receiver in light sampling */
     FN_FAULT_NO_RR_DIVISION,     /* Russian roulette without dividing by the survival probability */
+    FN_FAULT_ALBEDO_LOW,         /* every non-delta BSDF reflects 2 % less (an albedo off by 2 %) */
+    FN_FAULT_EMISSION_HIGH,      /* emitted radiance 1 % too high */
+    FN_FAULT_SWAPPED_FRESNEL,    /* smooth glass reflects with 1 - F and transmits with F */
     FN_FAULT_COUNT
 } fn_fault;
 

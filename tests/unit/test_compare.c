@@ -17,6 +17,7 @@
 
 #include "fn_compare.h"
 #include "fn_image.h"
+#include "fn_reference.h"
 #include "fn_rng.h"
 #include "image/oiio_bridge.h"
 
@@ -179,10 +180,61 @@ static void test_biased_image_fails(void **state)
     assert_int_equal(fn_compare_images(ctx, test, ref, &s, &r), FN_OK);
     assert_false(r.pass);
     assert_true(r.accepted_fraction < 0.9);
-    /* A laxer pass line that accepts it shows the threshold is settable. */
+    /* A laxer pass line lets the pixel level pass (the threshold is settable); the block and image
+     * means still reject the bias. */
     s.min_accept = 0.5;
     assert_int_equal(fn_compare_images(ctx, test, ref, &s, &r), FN_OK);
-    assert_true(r.pass);
+    assert_true(r.levels[0].pass);
+    assert_int_equal(r.nlevels, 3);
+    assert_false(r.levels[1].pass);
+    assert_false(r.levels[2].pass);
+    assert_false(r.pass);
+    fn_image_release(test);
+    fn_image_release(ref);
+}
+
+/* A bias of half a standard deviation per pixel-channel is invisible pixel by pixel but not in the
+ * means of 16 x 16 blocks (z about 0.5 x 16 / sqrt 2 = 5.7 against a threshold of 4.0). */
+static void test_small_bias_fails_at_block_level(void **state)
+{
+    fn_context *ctx = *state;
+    fn_image *test = noisy_image(ctx, 128, 128, 0.3, 0.5, 11);
+    fn_image *ref = noisy_image(ctx, 128, 128, 0.3, 0.0, 12);
+    fn_compare_settings s;
+    fn_compare_settings_default(&s);
+    fn_compare_result r;
+    assert_int_equal(fn_compare_images(ctx, test, ref, &s, &r), FN_OK);
+    assert_true(r.levels[0].pass);
+    assert_int_equal(r.levels[1].block, 16);
+    assert_true(r.levels[1].accepted_fraction < 0.5);
+    assert_false(r.levels[2].pass);
+    assert_false(r.pass);
+    /* Without the block level the image level alone still rejects it. */
+    s.block_size = 0;
+    assert_int_equal(fn_compare_images(ctx, test, ref, &s, &r), FN_OK);
+    assert_int_equal(r.nlevels, 2);
+    assert_false(r.pass);
+    fn_image_release(test);
+    fn_image_release(ref);
+}
+
+/* The test's variance from the reference's: an image claiming a tiny variance is judged with the
+ * reference's variance scaled to its sample count instead. */
+static void test_reference_variance_scale(void **state)
+{
+    fn_context *ctx = *state;
+    fn_image *test = constant_image(ctx, 4, 4, 1.0f, 1e-8f, true);
+    fn_image *ref = constant_image(ctx, 4, 4, 1.01f, 1e-6f, true);
+    fn_compare_settings s;
+    fn_compare_settings_default(&s);
+    fn_compare_result r;
+    assert_int_equal(fn_compare_images(ctx, test, ref, &s, &r), FN_OK);
+    assert_close(r.max_z, 0.01 / sqrt(1.01e-6), 1e-3);
+    assert_false(r.levels[0].pass);
+    s.ref_variance_scale = 100.0; /* test variance 1e-4: z = 0.01 / sqrt(1.01e-4) = 0.995 */
+    assert_int_equal(fn_compare_images(ctx, test, ref, &s, &r), FN_OK);
+    assert_close(r.max_z, 0.01 / sqrt(1.01e-4), 1e-4);
+    assert_true(r.levels[0].pass);
     fn_image_release(test);
     fn_image_release(ref);
 }
@@ -320,6 +372,37 @@ static void test_image_from_film(void **state)
     fn_film_release(film);
 }
 
+/* Runs 1, 2, 3, 6 of a pixel-channel: mean 3, sample variance 14 / 3, of the mean 14 / 12. */
+static void test_combine_and_downsample(void **state)
+{
+    fn_context *ctx = *state;
+    const float values[4] = {1, 2, 3, 6};
+    fn_image *runs[4];
+    for (int r = 0; r < 4; r++) {
+        runs[r] = constant_image(ctx, 4, 2, values[r], 0.0f, false);
+    }
+    fn_image *mean = NULL, *down = NULL;
+    assert_int_equal(fn_reference_combine(ctx, (const fn_image *const *)runs, 4, &mean), FN_OK);
+    assert_close(fn_image_mean(mean)[5], 3.0, 1e-6);
+    assert_close(fn_image_variance(mean)[5], 14.0 / 12.0, 1e-6);
+    assert_int_equal(fn_reference_combine(ctx, (const fn_image *const *)runs, 1, &down), FN_ERROR_INPUT);
+    /* 2 x 2 blocks: means averaged, variances / 4 (four independent pixels) */
+    fn_image_mean(mean)[0] = 7.0f; /* pixel (0, 0), red */
+    assert_int_equal(fn_image_downsample(ctx, mean, 2, &down), FN_OK);
+    assert_int_equal(fn_image_width(down), 2);
+    assert_int_equal(fn_image_height(down), 1);
+    assert_close(fn_image_mean(down)[0], (7.0 + 3 * 3.0) / 4.0, 1e-6);
+    assert_close(fn_image_mean(down)[3], 3.0, 1e-6);
+    assert_close(fn_image_variance(down)[4], 14.0 / 12.0 / 4.0, 1e-6);
+    fn_image_release(down);
+    assert_int_equal(fn_image_downsample(ctx, mean, 3, &down), FN_ERROR_INPUT);
+    assert_null(down);
+    fn_image_release(mean);
+    for (int r = 0; r < 4; r++) {
+        fn_image_release(runs[r]);
+    }
+}
+
 static void read_png(const char *path, float **px)
 {
     int w, h, nch;
@@ -379,6 +462,8 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_z_threshold_and_sidak, setup_context, teardown_context),
         cmocka_unit_test_setup_teardown(test_unbiased_noise_passes, setup_context, teardown_context),
         cmocka_unit_test_setup_teardown(test_biased_image_fails, setup_context, teardown_context),
+        cmocka_unit_test_setup_teardown(test_small_bias_fails_at_block_level, setup_context, teardown_context),
+        cmocka_unit_test_setup_teardown(test_reference_variance_scale, setup_context, teardown_context),
         cmocka_unit_test_setup_teardown(test_nonfinite_values_fail, setup_context, teardown_context),
         cmocka_unit_test_setup_teardown(test_zero_variance_uses_the_tolerance, setup_context, teardown_context),
         cmocka_unit_test_setup_teardown(test_bad_input, setup_context, teardown_context),
@@ -386,6 +471,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_exr_channel_errors, setup_context, teardown_context),
         cmocka_unit_test_setup_teardown(test_image_from_film, setup_context, teardown_context),
         cmocka_unit_test_setup_teardown(test_false_colour_images, setup_context, teardown_context),
+        cmocka_unit_test_setup_teardown(test_combine_and_downsample, setup_context, teardown_context),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

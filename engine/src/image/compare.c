@@ -21,6 +21,8 @@ void fn_compare_settings_default(fn_compare_settings *s)
     s->rel_tolerance = 1e-5;
     s->rel_epsilon = 0.01;
     s->smape_epsilon = 0.01;
+    s->block_size = 16;
+    s->ref_variance_scale = 0.0;
 }
 
 double fn_compare_p_value(double z)
@@ -58,7 +60,7 @@ static bool settings_valid(const fn_compare_settings *s)
     return s->alpha > 0.0 && s->alpha < 1.0 && s->min_accept >= 0.0 && s->min_accept <= 1.0 &&
            s->abs_tolerance >= 0.0 && s->rel_tolerance >= 0.0 && s->rel_epsilon > 0.0 && s->smape_epsilon > 0.0 &&
            isfinite(s->abs_tolerance) && isfinite(s->rel_tolerance) && isfinite(s->rel_epsilon) &&
-           isfinite(s->smape_epsilon);
+           isfinite(s->smape_epsilon) && s->ref_variance_scale >= 0.0 && isfinite(s->ref_variance_scale);
 }
 
 static float variance_at(const fn_image *im, size_t k)
@@ -85,6 +87,7 @@ static channel_verdict judge(const fn_image *test, const fn_image *ref, size_t k
     channel_verdict v;
     double mt = fn_image_mean_const(test)[k], mr = fn_image_mean_const(ref)[k];
     double vt = variance_at(test, k), vr = variance_at(ref, k);
+    vt = fmax(vt, s->ref_variance_scale * vr);
     v.finite_t = isfinite(mt) && isfinite(vt) && vt >= 0.0;
     v.finite_r = isfinite(mr) && isfinite(vr) && vr >= 0.0;
     v.z = 0.0;
@@ -96,6 +99,53 @@ static channel_verdict judge(const fn_image *test, const fn_image *ref, size_t k
     v.z = fn_compare_z(mt, vt, mr, vr);
     v.accept = d <= s->abs_tolerance + s->rel_tolerance * fabs(mr) || fn_compare_p_value(v.z) >= alpha1;
     return v;
+}
+
+/* The z-test on the means of block x block blocks (pixels with block 1): means averaged, variances
+ * summed / n^2. Non-finite pixel-channels are left out here; they fail the comparison anyway. */
+static void level_test(const fn_image *test, const fn_image *ref, uint32_t block, const fn_compare_settings *s,
+                       fn_compare_level *lv)
+{
+    uint32_t w = fn_image_width(test), h = fn_image_height(test);
+    uint32_t bw = (w + block - 1) / block, bh = (h + block - 1) / block;
+    memset(lv, 0, sizeof *lv);
+    lv->block = block;
+    lv->tests = (uint64_t)bw * bh * 3;
+    lv->alpha_per_test = sidak(s->alpha, (double)lv->tests);
+    lv->z_threshold = z_for_p(lv->alpha_per_test);
+    const float *mt = fn_image_mean_const(test), *mr = fn_image_mean_const(ref);
+    for (uint32_t by = 0; by < bh; by++) {
+        for (uint32_t bx = 0; bx < bw; bx++) {
+            for (int c = 0; c < 3; c++) {
+                double st = 0.0, sr = 0.0, vt = 0.0, vr = 0.0, n = 0.0;
+                bool finite = true;
+                for (uint32_t y = by * block; y < h && y < (by + 1) * block; y++) {
+                    for (uint32_t x = bx * block; x < w && x < (bx + 1) * block; x++) {
+                        size_t k = ((size_t)y * w + x) * 3 + (size_t)c;
+                        double a = mt[k], b = mr[k], va = variance_at(test, k), vb = variance_at(ref, k);
+                        if (!(isfinite(a) && isfinite(b) && isfinite(va) && isfinite(vb) && va >= 0.0 && vb >= 0.0)) {
+                            finite = false;
+                            continue;
+                        }
+                        st += a, sr += b, vt += fmax(va, s->ref_variance_scale * vb), vr += vb, n += 1.0;
+                    }
+                }
+                if (!finite && n == 0.0) {
+                    continue; /* nothing to test: rejects */
+                }
+                double ma = st / n, mb = sr / n;
+                double z = fn_compare_z(ma, vt / (n * n), mb, vr / (n * n));
+                bool accept = finite && (fabs(ma - mb) <= s->abs_tolerance + s->rel_tolerance * fabs(mb) ||
+                                         fn_compare_p_value(z) >= lv->alpha_per_test);
+                lv->accepted += accept;
+                if (isfinite(z) && z > lv->max_z) {
+                    lv->max_z = z;
+                }
+            }
+        }
+    }
+    lv->accepted_fraction = (double)lv->accepted / (double)lv->tests;
+    lv->pass = lv->accepted_fraction >= s->min_accept;
 }
 
 fn_status fn_compare_images(fn_context *ctx, const fn_image *test, const fn_image *ref,
@@ -154,7 +204,17 @@ fn_status fn_compare_images(fn_context *ctx, const fn_image *test, const fn_imag
     r->rmse = sqrt(r->mse);
     r->psnr = r->mse == 0.0 ? INFINITY : (peak > 0.0 ? 10.0 * log10(peak * peak / r->mse) : NAN);
     r->accepted_fraction = (double)r->accepted / (double)r->pixel_channels;
-    r->pass = r->nonfinite_test == 0 && r->nonfinite_ref == 0 && r->accepted_fraction >= settings->min_accept;
+    r->pass = r->nonfinite_test == 0 && r->nonfinite_ref == 0;
+    r->levels[0] = (fn_compare_level){1, r->pixel_channels, r->accepted, r->accepted_fraction, r->alpha_per_test,
+                                      r->z_threshold, r->max_z, r->accepted_fraction >= settings->min_accept};
+    r->nlevels = 1;
+    if (settings->block_size > 1 && settings->block_size < (w > h ? w : h)) {
+        level_test(test, ref, settings->block_size, settings, &r->levels[r->nlevels++]);
+    }
+    level_test(test, ref, w > h ? w : h, settings, &r->levels[r->nlevels++]);
+    for (int l = 0; l < r->nlevels; l++) {
+        r->pass = r->pass && r->levels[l].pass;
+    }
     return FN_OK;
 }
 
@@ -327,6 +387,19 @@ fn_status fn_compare_write_json(fn_context *ctx, const fn_compare_settings *s, c
     if (!root) {
         return fn_fail(ctx, FN_ERROR_MEMORY, "compare: cannot build the JSON for '%s'", path);
     }
+    json_t *levels = json_array();
+    for (int l = 0; l < r->nlevels; l++) {
+        const fn_compare_level *lv = &r->levels[l];
+        json_array_append_new(levels, json_pack("{s:I,s:I,s:I,s:o,s:o,s:o,s:o,s:b}", "block", (json_int_t)lv->block,
+                                                "tests", (json_int_t)lv->tests, "accepted", (json_int_t)lv->accepted,
+                                                "accepted_fraction", number(lv->accepted_fraction),
+                                                "alpha_per_test", number(lv->alpha_per_test), "z_threshold",
+                                                number(lv->z_threshold), "max_z", number(lv->max_z), "pass",
+                                                lv->pass));
+    }
+    json_object_set_new(root, "levels", levels);
+    json_object_set_new(json_object_get(root, "settings"), "block_size", json_integer(s->block_size));
+    json_object_set_new(json_object_get(root, "settings"), "ref_variance_scale", number(s->ref_variance_scale));
     for (size_t i = 0; i < nextra; i++) {
         if (extra[i].name && extra[i].value) {
             json_object_set_new(root, extra[i].name, json_string(extra[i].value));

@@ -7,7 +7,8 @@
 static const fn_integrator_algo *const algos[] = {&fn_integrator_path};
 static const char *const algo_names[] = {"path", NULL};
 static const char *const fault_names[FN_FAULT_COUNT] = {"none", "no-light-cosine", "no-surface-cosine",
-                                                         "no-rr-division"};
+                                                         "no-rr-division", "albedo-low", "emission-high",
+                                                         "swapped-fresnel"};
 
 const char *const *fn_integrator_names(void) { return algo_names; }
 

@@ -13,6 +13,15 @@
 #define SHADOW_EPSILON 1e-4f
 #define RR_START_DEPTH 3
 
+/* The deliberate errors that scale a colour (fn_fault): albedo 2 % low, emission 1 % high. */
+static fn_rgb fault_scale(const fn_integrator *integ, fn_fault which, fn_rgb c)
+{
+    if (integ->fault != which) {
+        return c;
+    }
+    return fn_rgb_scale(c, which == FN_FAULT_ALBEDO_LOW ? 0.98f : 1.01f);
+}
+
 static fn_rgb direct_light(const fn_integrator *integ, const fn_scene *scene, const fn_accel *accel,
                            const fn_surface_point *sp, const fn_material *mat, fn_vec3 wo, fn_rng *rng,
                            fn_path_counters *counters)
@@ -29,9 +38,10 @@ static fn_rgb direct_light(const fn_integrator *integ, const fn_scene *scene, co
         return black;
     }
     fn_vec3 wi = fn_scale(to_light, 1.0f / sqrtf(dist2));
-    fn_rgb le = fn_material_emitted(fn_scene_prim_material(scene, ls.prim), ls.n, fn_neg(wi));
+    fn_rgb le = fault_scale(integ, FN_FAULT_EMISSION_HIGH,
+                            fn_material_emitted(fn_scene_prim_material(scene, ls.prim), ls.n, fn_neg(wi)));
     fn_shading sh = {sp->p, sp->n};
-    fn_rgb f = fn_material_eval(mat, &sh, wo, wi);
+    fn_rgb f = fault_scale(integ, FN_FAULT_ALBEDO_LOW, fn_material_eval(mat, &sh, wo, wi));
     if (fn_rgb_is_black(le) || fn_rgb_is_black(f)) {
         return black;
     }
@@ -68,7 +78,8 @@ static fn_rgb path_radiance(const fn_integrator *integ, const fn_scene *scene, c
         const fn_material *mat = fn_scene_prim_material(scene, hit.prim);
         fn_vec3 wo = fn_neg(fn_normalize(ray.dir));
         if (count_emission) {
-            radiance = fn_rgb_add(radiance, fn_rgb_mul(throughput, fn_material_emitted(mat, sp.n, wo)));
+            fn_rgb le = fault_scale(integ, FN_FAULT_EMISSION_HIGH, fn_material_emitted(mat, sp.n, wo));
+            radiance = fn_rgb_add(radiance, fn_rgb_mul(throughput, le));
         }
         if (depth >= integ->max_depth) {
             break;
@@ -85,6 +96,13 @@ static fn_rgb path_radiance(const fn_integrator *integ, const fn_scene *scene, c
             break;
         }
         throughput = fn_rgb_mul(throughput, bs.weight);
+        if (!bs.delta) {
+            throughput = fault_scale(integ, FN_FAULT_ALBEDO_LOW, throughput);
+        } else if (integ->fault == FN_FAULT_SWAPPED_FRESNEL && bs.pdf > 0.0f && bs.pdf < 1.0f) {
+            /* Glass picks a lobe with probability F or 1 - F: swapping F and 1 - F reweights the
+             * chosen lobe by (1 - pdf) / pdf. A mirror (pdf 1) and total internal reflection stay. */
+            throughput = fn_rgb_scale(throughput, (1.0f - bs.pdf) / bs.pdf);
+        }
         count_emission = bs.delta;
         float u_rr = fn_rng_float(rng);
         if (depth + 1 >= RR_START_DEPTH) {

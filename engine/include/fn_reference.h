@@ -1,0 +1,31 @@
+/* fn_reference.h: reference renders from other renderers and their provenance (references/README.md,
+ * docs/references.md). A reference lives in references/<scene>/: <renderer>-mean.exr (the mean and the
+ * variance of the mean), provenance.json (renderer, version, commands, settings, spp, seeds, times,
+ * date, the scene file's SHA-256) and the exported scene. */
+#ifndef FN_REFERENCE_H
+#define FN_REFERENCE_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include "fn_context.h"
+#include "fn_image.h"
+
+/* The per-pixel mean of k >= 2 independent runs of the same size, and the variance of that mean
+ * (sample variance across the runs / k, k - 1 degrees of freedom). Runs with variance channels
+ * are not expected (a renderer that gives none is why there are runs). */
+fn_status fn_reference_combine(fn_context *ctx, const fn_image *const *runs, size_t k, fn_image **out);
+
+/* Box average of factor x factor blocks (width and height must be multiples of factor); variances of
+ * the means are averaged over the block and divided by factor^2 (independent pixels). */
+fn_status fn_image_downsample(fn_context *ctx, const fn_image *in, uint32_t factor, fn_image **out);
+
+/* SHA-256 (hex) of a file's bytes. */
+fn_status fn_file_sha256(fn_context *ctx, const char *path, char out[65]);
+
+/* The scene_sha256 field of a provenance file, and whether it differs from the scene file's hash
+ * (a stale reference). */
+fn_status fn_reference_check(fn_context *ctx, const char *provenance_path, const char *scene_path, bool *stale,
+                             char recorded[65], char current[65]);
+
+#endif

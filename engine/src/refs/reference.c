@@ -1,0 +1,144 @@
+/* Combining reference runs, downsampling, file hashes and the staleness check. */
+#include "fn_reference.h"
+
+#include <jansson.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "scene/file_hash.h"
+
+fn_status fn_reference_combine(fn_context *ctx, const fn_image *const *runs, size_t k, fn_image **out)
+{
+    *out = NULL;
+    if (k < 2) {
+        return fn_fail(ctx, FN_ERROR_INPUT, "reference: need at least 2 runs for a variance, got %zu", k);
+    }
+    uint32_t w = fn_image_width(runs[0]), h = fn_image_height(runs[0]);
+    for (size_t r = 1; r < k; r++) {
+        if (fn_image_width(runs[r]) != w || fn_image_height(runs[r]) != h) {
+            return fn_fail(ctx, FN_ERROR_INPUT, "reference: run %zu is %ux%u, run 0 is %ux%u", r,
+                           fn_image_width(runs[r]), fn_image_height(runs[r]), w, h);
+        }
+    }
+    fn_status st = fn_image_create(ctx, w, h, true, out);
+    if (st != FN_OK) {
+        return st;
+    }
+    float *mean = fn_image_mean(*out), *var = fn_image_variance(*out);
+    for (size_t i = 0; i < (size_t)w * h * 3; i++) {
+        /* two passes in double: the mean, then the squared deviations */
+        double s = 0.0;
+        for (size_t r = 0; r < k; r++) {
+            s += fn_image_mean_const(runs[r])[i];
+        }
+        double m = s / (double)k, q = 0.0;
+        for (size_t r = 0; r < k; r++) {
+            double d = fn_image_mean_const(runs[r])[i] - m;
+            q += d * d;
+        }
+        mean[i] = (float)m;
+        var[i] = (float)(q / ((double)k - 1.0) / (double)k);
+    }
+    return FN_OK;
+}
+
+fn_status fn_image_downsample(fn_context *ctx, const fn_image *in, uint32_t factor, fn_image **out)
+{
+    *out = NULL;
+    uint32_t w = fn_image_width(in), h = fn_image_height(in);
+    if (factor == 0 || w % factor != 0 || h % factor != 0) {
+        return fn_fail(ctx, FN_ERROR_INPUT, "downsample: %ux%u is not a multiple of %u", w, h, factor);
+    }
+    uint32_t ow = w / factor, oh = h / factor;
+    fn_status st = fn_image_create(ctx, ow, oh, fn_image_has_variance(in), out);
+    if (st != FN_OK) {
+        return st;
+    }
+    const float *m = fn_image_mean_const(in), *v = fn_image_variance_const(in);
+    float *om = fn_image_mean(*out), *ov = fn_image_variance(*out);
+    double n = (double)factor * factor;
+    for (uint32_t y = 0; y < oh; y++) {
+        for (uint32_t x = 0; x < ow; x++) {
+            for (int c = 0; c < 3; c++) {
+                double sm = 0.0, sv = 0.0;
+                for (uint32_t j = 0; j < factor; j++) {
+                    for (uint32_t i = 0; i < factor; i++) {
+                        size_t k = ((size_t)(y * factor + j) * w + x * factor + i) * 3 + (size_t)c;
+                        sm += m[k];
+                        sv += v ? v[k] : 0.0;
+                    }
+                }
+                size_t o = ((size_t)y * ow + x) * 3 + (size_t)c;
+                om[o] = (float)(sm / n);
+                if (ov) {
+                    ov[o] = (float)(sv / (n * n));
+                }
+            }
+        }
+    }
+    return FN_OK;
+}
+
+fn_status fn_file_sha256(fn_context *ctx, const char *path, char out[65])
+{
+    out[0] = '\0';
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        return fn_fail(ctx, FN_ERROR_IO, "cannot open '%s'", path);
+    }
+    size_t cap = 1 << 16, size = 0;
+    unsigned char *buf = malloc(cap);
+    fn_status st = FN_OK;
+    while (buf) {
+        size_t n = fread(buf + size, 1, cap - size, f);
+        size += n;
+        if (size < cap) {
+            break;
+        }
+        unsigned char *bigger = realloc(buf, cap * 2);
+        if (!bigger) {
+            free(buf);
+            buf = NULL;
+            break;
+        }
+        buf = bigger;
+        cap *= 2;
+    }
+    if (!buf) {
+        st = fn_fail(ctx, FN_ERROR_MEMORY, "out of memory reading '%s'", path);
+    } else if (ferror(f)) {
+        st = fn_fail(ctx, FN_ERROR_IO, "cannot read '%s'", path);
+    } else if (!fn_sha256_hex(buf, size, out)) {
+        st = fn_fail(ctx, FN_ERROR_INTERNAL, "cannot hash '%s'", path);
+    }
+    free(buf);
+    fclose(f);
+    return st;
+}
+
+fn_status fn_reference_check(fn_context *ctx, const char *provenance_path, const char *scene_path, bool *stale,
+                             char recorded[65], char current[65])
+{
+    *stale = false;
+    recorded[0] = '\0';
+    fn_status st = fn_file_sha256(ctx, scene_path, current);
+    if (st != FN_OK) {
+        return st;
+    }
+    json_error_t jerr;
+    json_t *root = json_load_file(provenance_path, 0, &jerr);
+    if (!root) {
+        return fn_fail(ctx, FN_ERROR_IO, "%s:%d: %s", provenance_path, jerr.line, jerr.text);
+    }
+    const char *h = json_string_value(json_object_get(root, "scene_sha256"));
+    if (!h || strlen(h) != 64) {
+        json_decref(root);
+        return fn_fail(ctx, FN_ERROR_INPUT, "%s: scene_sha256: missing or not a SHA-256", provenance_path);
+    }
+    memcpy(recorded, h, 65);
+    *stale = strcmp(recorded, current) != 0;
+    json_decref(root);
+    return FN_OK;
+}
