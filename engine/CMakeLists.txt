@@ -59,7 +59,7 @@ target_link_libraries(furnace_engine
   PUBLIC OpenMP::OpenMP_C m
   PRIVATE PkgConfig::JANSSON PkgConfig::ASSIMP PkgConfig::OIIO PkgConfig::LIBCRYPTO)
 
-add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c cli/cmd_trace.c cli/cmd_compare.c cli/cmd_export.c)
+add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c cli/cmd_trace.c cli/cmd_compare.c cli/cmd_export.c cli/cmd_refs.c)
 target_link_libraries(furnace PRIVATE furnace_engine)
 target_include_directories(furnace PRIVATE cli)
 set_target_properties(furnace PROPERTIES LINKER_LANGUAGE CXX RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

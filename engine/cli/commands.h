@@ -27,5 +27,7 @@ int cmd_compare(int argc, char **argv);
 void cmd_compare_usage(FILE *out);
 int cmd_export(int argc, char **argv);
 void cmd_export_usage(FILE *out);
+int cmd_refs(int argc, char **argv);
+void cmd_refs_usage(FILE *out);
 
 #endif

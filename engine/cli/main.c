@@ -16,6 +16,8 @@ static const fn_command commands[] = {
      cmd_compare_usage},
     {"export", "export --to R SCENE", "convert a scene for Blender Cycles or POV-Ray (reference renders)",
      cmd_export, cmd_export_usage},
+    {"refs", "refs SCENE...", "regenerate reference renders with Blender Cycles or POV-Ray, with provenance", cmd_refs,
+     cmd_refs_usage},
 };
 enum { NCOMMANDS = sizeof commands / sizeof commands[0] };
 

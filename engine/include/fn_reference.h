@@ -28,4 +28,35 @@ fn_status fn_file_sha256(fn_context *ctx, const char *path, char out[65]);
 fn_status fn_reference_check(fn_context *ctx, const char *provenance_path, const char *scene_path, bool *stale,
                              char recorded[65], char current[65]);
 
+/* One render of a reference, as it was run. */
+typedef struct fn_reference_run {
+    uint64_t seed;
+    uint32_t spp;
+    int exit_code;
+    double seconds;      /* wall-clock */
+    const char *command; /* exactly as run */
+    const char *output;  /* the image it wrote */
+} fn_reference_run;
+
+typedef struct fn_reference_info {
+    const char *renderer;     /* "Blender Cycles", "POV-Ray" */
+    const char *version;      /* the renderer's own version line */
+    const char *scene;        /* the scene file */
+    const char *script;       /* the exported scene the renderer read */
+    const char *mean_file;    /* where the mean EXR goes */
+    const char *combination;  /* how the runs became the mean */
+    const char *reproduce;    /* the furnace command that regenerates all of it */
+    const char *const *settings; /* NULL-terminated "name=value" list of the renderer's settings */
+    uint32_t width, height;
+    uint32_t threads;
+    const fn_reference_run *runs;
+    size_t nruns;
+} fn_reference_info;
+
+/* Writes the mean (with furnace:scene_sha256 and reference:* header entries) and, beside it,
+ * provenance.json: the info, the date, SHA-256 of the scene, the script, each run's output and the
+ * mean, the total spp and the image mean. Both written atomically. */
+fn_status fn_reference_write(fn_context *ctx, const fn_reference_info *info, const fn_image *mean,
+                             const char *provenance_path);
+
 #endif
