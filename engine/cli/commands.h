@@ -29,5 +29,9 @@ int cmd_export(int argc, char **argv);
 void cmd_export_usage(FILE *out);
 int cmd_refs(int argc, char **argv);
 void cmd_refs_usage(FILE *out);
+int cmd_suite(int argc, char **argv);
+void cmd_suite_usage(FILE *out);
+int cmd_report(int argc, char **argv);
+void cmd_report_usage(FILE *out);
 
 #endif

@@ -18,6 +18,8 @@ static const fn_command commands[] = {
      cmd_export, cmd_export_usage},
     {"refs", "refs SCENE...", "regenerate reference renders with Blender Cycles or POV-Ray, with provenance", cmd_refs,
      cmd_refs_usage},
+    {"suite", "suite SUITE.json", "run a verification and benchmark suite, write its report", cmd_suite, cmd_suite_usage},
+    {"report", "report RUN_DIR", "rewrite a run's HTML report from its results.json", cmd_report, cmd_report_usage},
 };
 enum { NCOMMANDS = sizeof commands / sizeof commands[0] };
 
