@@ -59,8 +59,29 @@ def add_mesh(name, verts, tris, mat):
     return ob
 
 
+def add_sphere_mesh(name, centre, radius, mat):
+    """A sphere that rays may hit from inside: a smooth-shaded icosphere of 20 x 4^7 triangles (its
+    facets lie within 1e-5 radius of the sphere). Cycles 3.4's point primitive is invisible from
+    inside (measured: a camera inside an emissive point sees black), so it cannot be glass."""
+    import bmesh
+    me = bpy.data.meshes.new(name)
+    bm = bmesh.new()
+    bmesh.ops.create_icosphere(bm, subdivisions=7, radius=float(radius))
+    bm.to_mesh(me)
+    bm.free()
+    for poly in me.polygons:
+        poly.use_smooth = True
+    me.materials.append(mat)
+    ob = bpy.data.objects.new(name, me)
+    ob.location = tuple(centre)
+    link(ob)
+    no_terminator_offset(ob)
+    return ob
+
+
 def add_sphere(name, centre, radius, mat):
-    """An exact sphere: a one-point point cloud (Cycles renders points as spheres) from Geometry Nodes."""
+    """An exact sphere seen from outside only: a one-point point cloud (Cycles renders points as
+    spheres) from Geometry Nodes."""
     me = bpy.data.meshes.new(name)
     me.from_pydata([(0.0, 0.0, 0.0)], [], [])
     ob = bpy.data.objects.new(name, me)
@@ -368,6 +389,9 @@ def main():
             add_area_light(s["name"], (s["vertices"][0], sub(s["vertices"][1], s["vertices"][0]),
                                        sub(s["vertices"][3], s["vertices"][0])),
                            SCENE["materials"][s["material"]]["radiance"], black, 2e-5 * diag)
+        elif s["type"] == "sphere" and (s.get("seen_from_inside") or
+                                        SCENE["materials"][s["material"]]["type"] in ("dielectric", "rough-dielectric")):
+            add_sphere_mesh(s["name"], s["centre"], s["radius"], mat)
         elif s["type"] == "sphere":
             add_sphere(s["name"], s["centre"], s["radius"], mat)
         else:

@@ -18,6 +18,54 @@ static bool positive_rgb(json_t *rgb)
     return fmax(v[0], fmax(v[1], v[2])) > 0.0;
 }
 
+static bool inside_sphere(const double p[3], const double c[3], double r)
+{
+    double d[3] = {p[0] - c[0], p[1] - c[1], p[2] - c[2]};
+    return d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < r * r;
+}
+
+/* Whether a ray can start inside the sphere: the camera, a light or another shape is in it. Cycles
+ * 3.4's exact point spheres cannot be hit from inside, so those become meshes. */
+static bool sphere_seen_from_inside(json_t *root, json_t *sphere)
+{
+    double c[3], p[3], r = json_number_value(json_object_get(sphere, "radius"));
+    fn_export_vec3(json_object_get(sphere, "centre"), c);
+    fn_export_vec3(json_object_get(json_object_get(root, "camera"), "eye"), p);
+    if (inside_sphere(p, c, r)) {
+        return true;
+    }
+    size_t k, i;
+    json_t *x, *v;
+    json_array_foreach(json_object_get(root, "lights"), k, x) {
+        json_t *pos = json_object_get(x, "position");
+        if (pos) {
+            fn_export_vec3(pos, p);
+            if (inside_sphere(p, c, r)) {
+                return true;
+            }
+        }
+    }
+    json_array_foreach(json_object_get(root, "shapes"), k, x) {
+        if (x == sphere) {
+            continue;
+        }
+        json_t *centre = json_object_get(x, "centre");
+        if (centre) {
+            fn_export_vec3(centre, p);
+            if (inside_sphere(p, c, r)) {
+                return true;
+            }
+        }
+        json_array_foreach(json_object_get(x, "vertices"), i, v) {
+            fn_export_vec3(v, p);
+            if (inside_sphere(p, c, r)) {
+                return true;
+            }
+        }
+    }
+    return false;
+}
+
 /* Refuses what Cycles cannot express; marks the quads that become area lights. */
 static fn_status check_and_mark(fn_context *ctx, const export_scene *es, double environment[3])
 {
@@ -37,6 +85,10 @@ static fn_status check_and_mark(fn_context *ctx, const export_scene *es, double 
     json_array_foreach(json_object_get(es->root, "shapes"), k, shape) {
         json_t *mat = json_object_get(materials, json_string_value(json_object_get(shape, "material")));
         double v0[3], a[3], b[3];
+        if (strcmp(json_string_value(json_object_get(shape, "type")), "sphere") == 0 &&
+            sphere_seen_from_inside(es->root, shape)) {
+            json_object_set_new(shape, "seen_from_inside", json_true());
+        }
         /* Cycles 3.4's light sampling of emissive meshes is biased low (shared notes): a one-sided
          * rectangular emitter becomes an area light. */
         if (strcmp(json_string_value(json_object_get(shape, "type")), "quad") == 0 &&
