@@ -63,3 +63,14 @@ if(NOT FURNACE_SANITIZE)
            --out ${CMAKE_CURRENT_BINARY_DIR}/harness_gate/run --history ${CMAKE_CURRENT_BINARY_DIR}/harness_gate/history.sqlite)
   set_tests_properties(harness_gate PROPERTIES LABELS "gate;harness" TIMEOUT 600)
 endif()
+
+# Gates against the committed references of Blender Cycles (tests/gate/, docs/references.md).
+if(FURNACE_SANITIZE)
+  set(FN_GATE_MODE quick)
+else()
+  set(FN_GATE_MODE full)
+endif()
+add_test(NAME gate_references COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gate/test_gate_references.sh
+         $<TARGET_FILE:furnace> ${PROJECT_SOURCE_DIR}/scenes ${PROJECT_SOURCE_DIR}/references
+         ${CMAKE_CURRENT_BINARY_DIR}/gate_references ${FN_GATE_MODE})
+set_tests_properties(gate_references PROPERTIES LABELS gate TIMEOUT 600)

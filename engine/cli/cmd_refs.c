@@ -187,7 +187,8 @@ static const char *const povray_settings[] = {
     "point lights=colour I / (2 pi FD^2), fade_distance FD = 1e-4 x scene diagonal, fade_power 2",
     "diffuse=finish diffuse 1 brilliance 1, ambient/specular/phong 0",
     "glass=rgbf 1, reflection { 0, 1 fresnel on }, conserve_energy, interior ior",
-    "pixel sampling=K x K pixel centres of a K-times larger image, box-averaged",
+    "pixel sampling=K x K pixel centres of a K-times larger image, box-averaged; their spread / K^2 "
+    "as the variance",
     NULL};
 
 static int refs_blender(const refs_options *o, const char *scene, const char *dir, char *reproduce)
@@ -346,13 +347,15 @@ static int refs_povray(const refs_options *o, const char *scene, const char *dir
         st = fn_image_read_exr(ctx, exr, &big);
     }
     if (st == FN_OK) {
-        st = fn_image_downsample(ctx, big, o->supersample, &mean);
+        st = o->supersample > 1 ? fn_image_downsample_sampled(ctx, big, o->supersample, &mean)
+                                : fn_image_downsample(ctx, big, 1, &mean);
     }
     char version[256];
     first_line("povray --version 2>&1 | grep -m1 -i 'POV-Ray'", version, sizeof version);
     if (st == FN_OK) {
         fn_reference_info info = {"POV-Ray", version, scene, script, mean_file,
-                                  "box average of K x K pixel centres (deterministic: no variance channels)",
+                                  "box average of K x K pixel centres; variance.R/G/B = their sample variance / K^2, the "
+                                  "uncertainty of that quadrature (the image itself is deterministic)",
                                   reproduce, povray_settings, fn_image_width(mean), fn_image_height(mean),
                                   o->threads, &run, 1};
         st = fn_reference_write(ctx, &info, mean, prov);

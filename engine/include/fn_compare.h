@@ -11,7 +11,9 @@
  * variances are 0, such as a directly seen emitter, and deterministic references). The images agree
  * when at least min_accept of the pixel-channels accept and no value is NaN or infinite.
  * The same test is repeated on the means of block_size x block_size blocks and of the whole image
- * (variance of a block mean = sum of the pixels' variances / n^2), each level with its own Sidak
+ * (variance of a block mean of n pixels = max(sum of the pixels' variances, sum of d^2) / n^2, the
+ * second being unbiased for it under the null hypothesis and robust to variances underestimated
+ * from few heavy-tailed samples), each level with its own Sidak
  * correction and the same min_accept: a bias of a fraction of the per-pixel noise over a region,
  * invisible pixel by pixel, rejects there. The images agree when every level passes. */
 #ifndef FN_COMPARE_H

@@ -20,6 +20,12 @@ fn_status fn_reference_combine(fn_context *ctx, const fn_image *const *runs, siz
  * the means are averaged over the block and divided by factor^2 (independent pixels). */
 fn_status fn_image_downsample(fn_context *ctx, const fn_image *in, uint32_t factor, fn_image **out);
 
+/* The same blocks, with the factor^2 pixels taken as samples of one pixel: the mean, and as its
+ * variance their sample variance / factor^2. For a deterministic image rendered at factor times the
+ * size (POV-Ray's pixel centres) this is the uncertainty of the midpoint rule for the box filter:
+ * about (contrast / 2 factor)^2 where an edge crosses the pixel, 0 where the image is smooth. */
+fn_status fn_image_downsample_sampled(fn_context *ctx, const fn_image *in, uint32_t factor, fn_image **out);
+
 /* SHA-256 (hex) of a file's bytes. */
 fn_status fn_file_sha256(fn_context *ctx, const char *path, char out[65]);
 

@@ -117,7 +117,7 @@ static void level_test(const fn_image *test, const fn_image *ref, uint32_t block
     for (uint32_t by = 0; by < bh; by++) {
         for (uint32_t bx = 0; bx < bw; bx++) {
             for (int c = 0; c < 3; c++) {
-                double st = 0.0, sr = 0.0, vt = 0.0, vr = 0.0, n = 0.0;
+                double st = 0.0, sr = 0.0, vt = 0.0, vr = 0.0, sd2 = 0.0, n = 0.0;
                 bool finite = true;
                 for (uint32_t y = by * block; y < h && y < (by + 1) * block; y++) {
                     for (uint32_t x = bx * block; x < w && x < (bx + 1) * block; x++) {
@@ -128,13 +128,18 @@ static void level_test(const fn_image *test, const fn_image *ref, uint32_t block
                             continue;
                         }
                         st += a, sr += b, vt += fmax(va, s->ref_variance_scale * vb), vr += vb, n += 1.0;
+                        sd2 += (a - b) * (a - b);
                     }
                 }
                 if (!finite && n == 0.0) {
                     continue; /* nothing to test: rejects */
                 }
                 double ma = st / n, mb = sr / n;
-                double z = fn_compare_z(ma, vt / (n * n), mb, vr / (n * n));
+                /* Under the null hypothesis E[d^2] is each pixel's variance, so sum d^2 / n^2 is an
+                 * unbiased estimate of the block mean's variance too; the larger of the two keeps
+                 * a pixel whose few samples underestimate its variance from deciding. */
+                double v = fmax(vt + vr, block > 1 ? sd2 : 0.0) / (n * n);
+                double z = fn_compare_z(ma, v, mb, 0.0);
                 bool accept = finite && (fabs(ma - mb) <= s->abs_tolerance + s->rel_tolerance * fabs(mb) ||
                                          fn_compare_p_value(z) >= lv->alpha_per_test);
                 lv->accepted += accept;

@@ -84,6 +84,46 @@ fn_status fn_image_downsample(fn_context *ctx, const fn_image *in, uint32_t fact
     return FN_OK;
 }
 
+fn_status fn_image_downsample_sampled(fn_context *ctx, const fn_image *in, uint32_t factor, fn_image **out)
+{
+    *out = NULL;
+    uint32_t w = fn_image_width(in), h = fn_image_height(in);
+    if (factor < 2 || w % factor != 0 || h % factor != 0) {
+        return fn_fail(ctx, FN_ERROR_INPUT, "downsample: %ux%u is not a multiple of %u (>= 2)", w, h, factor);
+    }
+    uint32_t ow = w / factor, oh = h / factor;
+    fn_status st = fn_image_create(ctx, ow, oh, true, out);
+    if (st != FN_OK) {
+        return st;
+    }
+    const float *m = fn_image_mean_const(in);
+    float *om = fn_image_mean(*out), *ov = fn_image_variance(*out);
+    double n = (double)factor * factor;
+    for (uint32_t y = 0; y < oh; y++) {
+        for (uint32_t x = 0; x < ow; x++) {
+            for (int c = 0; c < 3; c++) {
+                double sm = 0.0;
+                for (uint32_t j = 0; j < factor; j++) {
+                    for (uint32_t i = 0; i < factor; i++) {
+                        sm += m[((size_t)(y * factor + j) * w + x * factor + i) * 3 + (size_t)c];
+                    }
+                }
+                double mean = sm / n, q = 0.0;
+                for (uint32_t j = 0; j < factor; j++) {
+                    for (uint32_t i = 0; i < factor; i++) {
+                        double d = m[((size_t)(y * factor + j) * w + x * factor + i) * 3 + (size_t)c] - mean;
+                        q += d * d;
+                    }
+                }
+                size_t o = ((size_t)y * ow + x) * 3 + (size_t)c;
+                om[o] = (float)mean;
+                ov[o] = (float)(q / (n - 1.0) / n);
+            }
+        }
+    }
+    return FN_OK;
+}
+
 fn_status fn_file_sha256(fn_context *ctx, const char *path, char out[65])
 {
     out[0] = '\0';

@@ -1,0 +1,132 @@
+#!/usr/bin/env bash
+# Gates against references from other renderers (docs/references.md): our render of each reference
+# scene must pass furnace compare's z-test against the committed reference, and must fail it with
+# each injected error. A stale reference (its provenance names another scene hash) fails the gate.
+#
+#   test_gate_references.sh FURNACE SCENES_DIR REFERENCES_DIR WORK_DIR MODE
+#
+# MODE "full" (release build): 128 x 128 at 64 spp against the 256 x 256 reference box-averaged 2 x 2
+# (a box-filtered pixel of twice the size is the mean of the four it covers), the clean render and
+# every fault. MODE "quick" (sanitizer build, about 10 x slower): 64 x 64 at 32 spp against the
+# reference averaged 4 x 4, clean renders only; the faults are shown in the full mode.
+#
+# Statistics (fn_compare.h): family-wise alpha 0.01 per level, Sidak-corrected; pixels pass when
+# 99.75 % of pixel-channels accept, 16 x 16 blocks and the whole image likewise. The test's variance
+# is max(its own, S x the reference's), S = reference samples per test pixel / test spp, so that a
+# pixel whose 64 samples missed a rare bright path is not judged by its too-small variance.
+# Fixed seed 1. Margins of clean runs, measured (full mode, seed 1) - z thresholds are 5.195 (pixels),
+# 4.045 (blocks), 2.934 (image):
+#   cornell-box:          pixels 99.990 % accept, blocks max z 2.81, image max z 1.98
+#   cornell-box-spheres:  (see MARGINS below, printed by every run)
+#   cornell-box-glossy:   (see MARGINS below)
+# and the faults they reject (full mode): see the FAULTS column of the table.
+set -u
+furnace=$1 scenes=$2 refs=$3 work=$4 mode=${5:-full}
+source "$(dirname "$0")/../cli/lib.sh"
+rm -rf "$work"
+mkdir -p "$work"
+
+if [[ $mode == full ]]; then
+    size=128 spp=64 down=2
+else
+    size=64 spp=32 down=4
+fi
+
+# scene | reference image | faults that must be caught
+table="cornell-box cycles-mean.exr albedo-low,no-light-cosine,emission-high
+cornell-box-spheres cycles-mean.exr swapped-fresnel,emission-high
+cornell-box-glossy cycles-mean.exr albedo-low,no-light-cosine"
+
+json_number() { # json_number FILE KEY: the first top-level number of that name
+    sed -n "s/^  \"$2\": \([0-9.eE+-]*\),\{0,1\}$/\1/p" "$1" | head -1
+}
+
+while read -r name ref faults; do
+    scene=$scenes/$name.json
+    refexr=$refs/$name/$ref
+    prov=$refs/$name/provenance.json
+    if [[ ! -f $refexr || ! -f $prov ]]; then
+        fail "$name: no reference in $refs/$name"
+        continue
+    fi
+    ref_spp=$(json_number "$prov" spp_total)
+    scale=$(awk -v r="$ref_spp" -v d="$down" -v s="$spp" 'BEGIN { printf "%.6g", r * d * d / s }')
+    common=(--downsample-ref "$down" --ref-variance-scale "$scale" --scene "$scene")
+    out=$work/$name-clean.exr
+    if ! "$furnace" render "$scene" --size ${size}x$size --spp $spp --seed 1 --threads 2 -o "$out" --quiet; then
+        fail "$name: render failed"
+        continue
+    fi
+    if "$furnace" compare "$out" "$refexr" "${common[@]}" --json "$work/$name-clean.json" \
+        --zmap "$work/$name-clean-z.png" > "$work/$name-clean.txt"; then
+        pass
+    else
+        fail "$name: clean render does not match its reference"
+        cat "$work/$name-clean.txt"
+    fi
+    echo "MARGINS $name (${size}x$size, $spp spp, reference $ref_spp spp, S = $scale):"
+    grep -E "^(pixels|[0-9]+x[0-9]+ blocks|whole image|MSE)" "$work/$name-clean.txt" | sed 's/^/  /'
+    [[ $mode == full ]] || continue
+    for f in ${faults//,/ }; do
+        fout=$work/$name-$f.exr
+        "$furnace" render "$scene" --size ${size}x$size --spp $spp --seed 1 --threads 2 -o "$fout" --quiet \
+            --inject-fault "$f"
+        if "$furnace" compare "$fout" "$refexr" "${common[@]}" > "$work/$name-$f.txt"; then
+            fail "$name: the injected fault $f passed the gate"
+            cat "$work/$name-$f.txt"
+        else
+            pass
+            echo "FAULT $name $f rejected:"
+            grep -E "FAIL$" "$work/$name-$f.txt" | sed 's/^/  /'
+        fi
+    done
+done <<< "$table"
+
+# POV-Ray (deterministic): direct light only (--max-depth 1, which is Whitted's model for diffuse
+# surfaces) at the scene's 128 x 96. The reference was rendered at 8 x the size without
+# anti-aliasing and box-averaged; its variance channels hold the spread of the 64 pixel centres / 64,
+# the uncertainty of that quadrature (edges), and --rel-tol 2e-3 covers its half-float EXR (5e-4).
+# Margins of the clean run (seed 1, 64 spp): pixels max z 3.39 (threshold 5.141), blocks max z 3.06
+# (3.977), image max z 0.08 (2.934); seeds 2 and 3 gave block max z 3.10 and 3.08.
+pov_spp=64
+[[ $mode == full ]] || pov_spp=16
+name=checker-point-light
+scene=$scenes/$name.json
+pov_common=(--rel-tol 2e-3 --scene "$scene")
+out=$work/$name-clean.exr
+"$furnace" render "$scene" --max-depth 1 --spp $pov_spp --seed 1 --threads 2 -o "$out" --quiet
+if "$furnace" compare "$out" "$refs/$name/povray-mean.exr" "${pov_common[@]}" > "$work/$name-clean.txt"; then
+    pass
+else
+    fail "$name: clean render does not match POV-Ray"
+    cat "$work/$name-clean.txt"
+fi
+echo "MARGINS $name (128x96, $pov_spp spp, max depth 1, against POV-Ray):"
+grep -E "^(pixels|[0-9]+x[0-9]+ blocks|whole image|MSE)" "$work/$name-clean.txt" | sed 's/^/  /'
+if [[ $mode == full ]]; then
+    for f in albedo-low emission-high no-surface-cosine; do
+        "$furnace" render "$scene" --max-depth 1 --spp $pov_spp --seed 1 --threads 2 -o "$work/$name-$f.exr" \
+            --quiet --inject-fault "$f"
+        if "$furnace" compare "$work/$name-$f.exr" "$refs/$name/povray-mean.exr" "${pov_common[@]}" \
+            > "$work/$name-$f.txt"; then
+            fail "$name: the injected fault $f passed the gate"
+        else
+            pass
+            echo "FAULT $name $f rejected:"
+            grep -E "FAIL$" "$work/$name-$f.txt" | sed 's/^/  /'
+        fi
+    done
+fi
+
+# A stale reference must not be used silently: the same check with a scene file that differs.
+cp "$scenes/cornell-box.json" "$work/cornell-box.json"
+echo " " >> "$work/cornell-box.json"
+if "$furnace" compare "$work/cornell-box-clean.exr" "$refs/cornell-box/cycles-mean.exr" --downsample-ref $down \
+    --scene "$work/cornell-box.json" > "$work/stale.txt" 2>&1; then
+    fail "a stale reference was used silently"
+else
+    check "stale reference reported" grep -q "stale reference" "$work/stale.txt"
+fi
+"$furnace" refs --check --root "$refs" "$scenes/cornell-box.json" > /dev/null
+check "refs --check: cornell-box is up to date" test $? -eq 0
+finish
