@@ -74,3 +74,7 @@ add_test(NAME gate_references COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gate/test
          $<TARGET_FILE:furnace> ${PROJECT_SOURCE_DIR}/scenes ${PROJECT_SOURCE_DIR}/references
          ${CMAKE_CURRENT_BINARY_DIR}/gate_references ${FN_GATE_MODE})
 set_tests_properties(gate_references PROPERTIES LABELS gate TIMEOUT 600)
+add_test(NAME cli_compare COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_compare.sh
+         $<TARGET_FILE:furnace> ${PROJECT_SOURCE_DIR}/scenes ${PROJECT_SOURCE_DIR}/references
+         ${CMAKE_CURRENT_BINARY_DIR}/cli_compare)
+set_tests_properties(cli_compare PROPERTIES LABELS cli)

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# furnace compare and furnace export from the outside: exit codes, messages, outputs, refusals.
+set -u
+furnace=$1 scenes=$2 refs=$3 work=$4
+source "$(dirname "$0")/lib.sh"
+rm -rf "$work"
+mkdir -p "$work/out" "$work/in"
+
+"$furnace" render "$scenes/cornell-box.json" --size 32x32 --spp 4 --seed 1 -o "$work/in/a.exr" --quiet
+"$furnace" render "$scenes/cornell-box.json" --size 32x32 --spp 4 --seed 1 -o "$work/in/b.exr" --quiet \
+    --inject-fault no-light-cosine
+"$furnace" render "$scenes/cornell-box.json" --size 16x16 --spp 4 --seed 1 -o "$work/in/small.exr" --quiet
+
+# an image against itself agrees, with every output written
+check "compare: an image agrees with itself" "$furnace" compare "$work/in/a.exr" "$work/in/a.exr" \
+    --json "$work/out/r.json" --diff "$work/out/d.png" --zmap "$work/out/z.png" --quiet
+check "compare: JSON written" grep -q '"verdict": "pass"' "$work/out/r.json"
+check "compare: diff and z-map written" test -s "$work/out/d.png" -a -s "$work/out/z.png"
+rm -f "$work/out"/*
+# a render without the light cosine disagrees: exit 1, FAIL printed
+out=$("$furnace" compare "$work/in/b.exr" "$work/in/a.exr")
+check "compare: a faulty render fails (exit 1)" test $? -eq 1
+check "compare: says FAIL" grep -q '^FAIL$' <<<"$out"
+expect_exit "$work/out" 1 "16x16 but the reference is 32x32" compare "$work/in/small.exr" "$work/in/a.exr"
+expect_exit "$work/out" 1 "cannot read image '$work/in/none.exr'" compare "$work/in/none.exr" "$work/in/a.exr"
+expect_exit "$work/out" 2 "expected a test EXR and a reference EXR" compare "$work/in/a.exr"
+expect_exit "$work/out" 2 "invalid value 'x' for --alpha" compare "$work/in/a.exr" "$work/in/a.exr" --alpha x
+expect_exit "$work/out" 2 "--alpha must be in" compare "$work/in/a.exr" "$work/in/a.exr" --alpha 1.5
+# a 64x64 reference averaged 2x2 matches a 32x32 render of the same scene (4 spp: the test variance
+# from the reference, 64 samples per test pixel / 4 spp = 16)
+"$furnace" render "$scenes/cornell-box.json" --size 64x64 --spp 16 --seed 2 -o "$work/in/big.exr" --quiet
+check "compare --downsample-ref: 32x32 against 64x64" "$furnace" compare "$work/in/a.exr" "$work/in/big.exr" \
+    --downsample-ref 2 --ref-variance-scale 16 --quiet
+expect_exit "$work/out" 1 "not a multiple of 3" compare "$work/in/a.exr" "$work/in/big.exr" --downsample-ref 3
+
+# export: both targets write a file; refusals name what cannot be expressed and leave nothing
+check "export --to blender" "$furnace" export --to blender "$scenes/cornell-box.json" -o "$work/out/s.py"
+check "export: the script has the scene and the builder" grep -q "def add_area_light" "$work/out/s.py"
+check "export: the area light is marked" grep -q '"area_light":true' "$work/out/s.py"
+check "export --to povray" "$furnace" export --to povray "$scenes/checker-point-light.json" -o "$work/out/s.pov"
+check "export: POV-Ray checker" grep -q "pigment { checker" "$work/out/s.pov"
+rm -f "$work/out"/*
+expect_exit "$work/out" 1 "materials.light: an emissive surface \(area light\) cannot be expressed in POV-Ray" \
+    export --to povray "$scenes/cornell-box.json" -o "$work/out/x.pov"
+sed 's/"type": "diffuse", "albedo": \[0.7, 0.6, 0.5\]/"type": "phong", "albedo": [0.5, 0.5, 0.5], "specular": [0.2, 0.2, 0.2]/' \
+    "$scenes/checker-point-light.json" > "$work/in/phong.json"
+expect_exit "$work/out" 1 "materials.clay: Blinn-Phong \(phong\) has no Cycles equivalent" \
+    export --to blender "$work/in/phong.json" -o "$work/out/x.py"
+expect_exit "$work/out" 1 "materials.clay: a 'phong' material cannot be expressed in POV-Ray" \
+    export --to povray "$work/in/phong.json" -o "$work/out/x.pov"
+expect_exit "$work/out" 2 "no exporter named 'maya'" export --to maya "$scenes/cornell-box.json" -o "$work/out/x"
+expect_exit "$work/out" 2 "need --to NAME" export "$scenes/cornell-box.json"
+expect_exit "$work/out" 1 "no-such.json" export --to blender "$work/in/no-such.json" -o "$work/out/x.py"
+
+# refs --check: up to date and stale
+check "refs --check: the committed references are up to date" "$furnace" refs --check --root "$refs" \
+    "$scenes/cornell-box.json" "$scenes/checker-point-light.json"
+mkdir -p "$work/refs/cornell-box"
+cp "$refs/cornell-box/provenance.json" "$work/refs/cornell-box/"
+sed 's/"fov": 39.3077/"fov": 39.3/' "$scenes/cornell-box.json" > "$work/in/cornell-box.json"
+out=$("$furnace" refs --check --root "$work/refs" "$work/in/cornell-box.json")
+check "refs --check: an edited scene is stale (exit 1)" test $? -eq 1
+check "refs --check: says STALE" grep -q "STALE" <<<"$out"
+finish
