@@ -141,12 +141,14 @@ static int parse_options(int argc, char **argv, compare_options *o)
 
 /* Both scene hashes, when both headers have one; *stale tells whether they differ. With --scene,
  * the reference's hash comes from provenance.json beside it and must match the scene file. */
-static fn_status check_stale(fn_context *ctx, const compare_options *o, bool *stale, char **th, char **rh)
+static fn_status check_stale(fn_context *ctx, const compare_options *o, bool *stale, char **th, char **rh,
+                             char current[65])
 {
     *stale = false;
+    current[0] = '\0';
     fn_status st = fn_image_read_attr(ctx, o->test, "furnace:scene_sha256", th);
     if (st == FN_OK && o->scene) {
-        char prov[4096], recorded[65], current[65];
+        char prov[4096], recorded[65];
         const char *slash = strrchr(o->ref, '/');
         int dirlen = slash ? (int)(slash - o->ref) : 1;
         snprintf(prov, sizeof prov, "%.*s/provenance.json", dirlen, slash ? o->ref : ".");
@@ -182,6 +184,7 @@ int cmd_compare(int argc, char **argv)
     fn_image *test = NULL, *ref = NULL;
     char *test_hash = NULL, *ref_hash = NULL;
     bool stale = false;
+    char current_hash[65] = "";
     fn_compare_result r;
     fn_status st = fn_image_read_exr(ctx, o.test, &test);
     if (st == FN_OK) {
@@ -193,7 +196,7 @@ int cmd_compare(int argc, char **argv)
         fn_image_release(full);
     }
     if (st == FN_OK) {
-        st = check_stale(ctx, &o, &stale, &test_hash, &ref_hash);
+        st = check_stale(ctx, &o, &stale, &test_hash, &ref_hash, current_hash);
     }
     if (st == FN_OK) {
         st = fn_compare_images(ctx, test, ref, &o.settings, &r);
@@ -242,8 +245,9 @@ int cmd_compare(int argc, char **argv)
                    r.nonfinite_test, r.nonfinite_ref);
         }
         if (stale) {
-            printf("stale reference: the test renders scene %s, the reference scene %s%s\n", test_hash, ref_hash,
-                   o.allow_stale ? " (allowed)" : "");
+            printf("stale reference: the reference is of scene %s, the test of %s%s%s%s\n", ref_hash ? ref_hash : "?",
+                   test_hash ? test_hash : "?", o.scene ? ", the scene file is now " : "",
+                   o.scene ? current_hash : "", o.allow_stale ? " (allowed)" : "");
         }
         printf("%s\n", pass ? "PASS" : "FAIL");
     }

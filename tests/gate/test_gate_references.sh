@@ -37,8 +37,8 @@ table="cornell-box cycles-mean.exr albedo-low,no-light-cosine,emission-high
 cornell-box-spheres cycles-mean.exr swapped-fresnel,emission-high
 cornell-box-glossy cycles-mean.exr albedo-low,no-light-cosine"
 
-json_number() { # json_number FILE KEY: the first top-level number of that name
-    sed -n "s/^  \"$2\": \([0-9.eE+-]*\),\{0,1\}$/\1/p" "$1" | head -1
+json_number() { # json_number FILE KEY: the first number of that name (the provenance files' top level)
+    sed -n "s/^ *\"$2\": \([0-9.eE+-]*\),\{0,1\}$/\1/p" "$1" | head -1
 }
 
 while read -r name ref faults; do
@@ -50,6 +50,10 @@ while read -r name ref faults; do
         continue
     fi
     ref_spp=$(json_number "$prov" spp_total)
+    if [[ -z $ref_spp ]]; then
+        fail "$name: no spp_total in $prov"
+        continue
+    fi
     scale=$(awk -v r="$ref_spp" -v d="$down" -v s="$spp" 'BEGIN { printf "%.6g", r * d * d / s }')
     common=(--downsample-ref "$down" --ref-variance-scale "$scale" --scene "$scene")
     out=$work/$name-clean.exr
