@@ -35,7 +35,7 @@ fi
 # scene | reference image | faults that must be caught
 table="cornell-box cycles-mean.exr albedo-low,no-light-cosine,emission-high
 cornell-box-spheres cycles-mean.exr swapped-fresnel,emission-high
-cornell-box-glossy cycles-mean.exr albedo-low,no-light-cosine"
+cornell-box-glossy cycles-mean.exr albedo-low,no-light-cosine,emission-high"
 
 json_number() { # json_number FILE KEY: the first number of that name (the provenance files' top level)
     sed -n "s/^ *\"$2\": \([0-9.eE+-]*\),\{0,1\}$/\1/p" "$1" | head -1
