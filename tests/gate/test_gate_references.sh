@@ -14,12 +14,18 @@
 # 99.75 % of pixel-channels accept, 16 x 16 blocks and the whole image likewise. The test's variance
 # is max(its own, S x the reference's), S = reference samples per test pixel / test spp, so that a
 # pixel whose 64 samples missed a rare bright path is not judged by its too-small variance.
-# Fixed seed 1. Margins of clean runs, measured (full mode, seed 1) - z thresholds are 5.195 (pixels),
-# 4.045 (blocks), 2.934 (image):
-#   cornell-box:          pixels 99.990 % accept, blocks max z 2.81, image max z 1.98
-#   cornell-box-spheres:  (see MARGINS below, printed by every run)
-#   cornell-box-glossy:   (see MARGINS below)
-# and the faults they reject (full mode): see the FAULTS column of the table.
+# Fixed seed 1. Margins of the clean runs, measured (full mode; z thresholds 5.195 pixels,
+# 4.045 blocks, 2.934 image; 99.75 % must accept):
+#   cornell-box          pixels 99.990 % accept, blocks max z 2.79, image max z 1.98, relMSE 0.0133
+#   cornell-box-spheres  pixels 99.998 %,        blocks max z 2.21, image max z 1.18, relMSE 0.241
+#   cornell-box-glossy   pixels 99.998 %,        blocks max z 3.13, image max z 1.54, relMSE 0.245
+# quick mode (64 x 64, 32 spp; thresholds 4.931, 3.707, 2.934): cornell-box 99.878 %, 2.57, 0.39;
+# spheres 99.951 %, 2.11, 0.63. Faults, full mode (every one fails at least one level):
+#   cornell-box  albedo-low: blocks 34.9 % accept (max z 9.4), image z 8.1; no-light-cosine: pixels
+#                67.8 %, image z 72.5; emission-high: pixels 99.49 % (the light pixels), image z 6.8
+#   spheres      swapped-fresnel: pixels 99.60 %, blocks 92.7 % (max z 13.2); emission-high: image z 4.05
+#   glossy       albedo-low: blocks 98.96 % (max z 5.1), image z 6.4; no-light-cosine: image z 70.2;
+#                emission-high: pixels 99.50 %, image z 4.5
 set -u
 furnace=$1 scenes=$2 refs=$3 work=$4 mode=${5:-full}
 source "$(dirname "$0")/../cli/lib.sh"
