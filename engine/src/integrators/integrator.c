@@ -16,7 +16,8 @@ static const char *const algo_names[NALGOS + 1] = {"path", "path-uniform", "path
                                                    "direct", "raycast", "shadowmap", "whitted", "ao", "normal",
                                                    "albedo", NULL};
 static const char *const fault_names[FN_FAULT_COUNT] = {"none", "no-light-cosine", "no-surface-cosine",
-                                                         "no-rr-division"};
+                                                         "no-rr-division", "albedo-low", "emission-high",
+                                                         "swapped-fresnel"};
 
 const char *const *fn_integrator_names(void) { return algo_names; }
 

@@ -21,6 +21,15 @@
 #define SHADOW_EPSILON 1e-4f
 #define RR_START_DEPTH 3
 
+/* The deliberate errors that scale a colour (fn_fault): albedo 2 % low, emission 1 % high. */
+static fn_rgb fault_scale(const fn_integrator *integ, fn_fault which, fn_rgb c)
+{
+    if (integ->fault != which) {
+        return c;
+    }
+    return fn_rgb_scale(c, which == FN_FAULT_ALBEDO_LOW ? 0.98f : 1.01f);
+}
+
 typedef struct path_variant {
     bool uniform; /* uniform directions instead of BSDF importance sampling */
     bool rr;
@@ -62,7 +71,8 @@ static fn_rgb direct_light(const fn_integrator *integ, const path_variant *v, co
     if (!fn_scene_sample_light(scene, sp->p, u0, u1, u2, &ls)) {
         return black;
     }
-    fn_rgb f = fn_material_eval(mat, sh, wo, ls.wi);
+    fn_rgb f = fault_scale(integ, FN_FAULT_ALBEDO_LOW, fn_material_eval(mat, sh, wo, ls.wi));
+    ls.li = fault_scale(integ, FN_FAULT_EMISSION_HIGH, ls.li);
     if (fn_rgb_is_black(f)) {
         return black;
     }
@@ -128,6 +138,7 @@ static fn_rgb trace(const fn_integrator *integ, const path_variant *v, const fn_
                 light_pdf = fn_scene_light_pdf_environment(scene, fn_neg(wo));
             }
         }
+        le = fault_scale(integ, FN_FAULT_EMISSION_HIGH, le);
         if (!fn_rgb_is_black(le)) {
             float w = 1.0f;
             if (!previous_delta && v->nee) {
@@ -153,6 +164,13 @@ static fn_rgb trace(const fn_integrator *integ, const path_variant *v, const fn_
             break;
         }
         throughput = fn_rgb_mul(throughput, bs.weight);
+        if (!bs.delta) {
+            throughput = fault_scale(integ, FN_FAULT_ALBEDO_LOW, throughput);
+        } else if (integ->fault == FN_FAULT_SWAPPED_FRESNEL && bs.pdf > 0.0f && bs.pdf < 1.0f) {
+            /* Glass picks a lobe with probability F or 1 - F: swapping F and 1 - F reweights the
+             * chosen lobe by (1 - pdf) / pdf. A mirror (pdf 1) and total internal reflection stay. */
+            throughput = fn_rgb_scale(throughput, (1.0f - bs.pdf) / bs.pdf);
+        }
         previous_delta = bs.delta;
         previous_pdf = bs.pdf;
         previous_p = sp.p;
