@@ -92,6 +92,7 @@ if(FURNACE_SANITIZE)
   set(FN_GATE_MODE quick)
 else()
   set(FN_GATE_MODE full)
+endif()
 add_test(NAME gate_references COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gate/test_gate_references.sh
          $<TARGET_FILE:furnace> ${PROJECT_SOURCE_DIR}/scenes ${PROJECT_SOURCE_DIR}/references
          ${CMAKE_CURRENT_BINARY_DIR}/gate_references ${FN_GATE_MODE})
