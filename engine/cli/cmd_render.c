@@ -50,16 +50,11 @@ void cmd_render_usage(FILE *out)
             "      --resume           continue from the checkpoint; the result is bit-identical\n"
             "      --quiet            no progress or summary\n"
             "      --inject-fault F   testing only: render with a deliberate error (no-light-cosine,\n"
-            "                         no-surface-cosine, no-rr-division, albedo-low, emission-high,
-"
-            "                         swapped-fresnel) to show that tests catch it
-"
-            "      --test-signal SIG:N[@R]
-"
-            "                         testing only: after N finished tiles (on rank R only) send SIG (INT,
-"
-            "                         TERM, KILL or STOP) to this process, to test interruptions
-"
+            "                         no-surface-cosine, no-rr-division, albedo-low, emission-high,\n"
+            "                         swapped-fresnel) to show that tests catch it\n"
+            "      --test-signal SIG:N[@R]\n"
+            "                         testing only: after N finished tiles (on rank R only) send SIG (INT,\n"
+            "                         TERM, KILL or STOP) to this process, to test interruptions\n"
             "\n"
             "Flags override the scene file's settings.\n\nintegrators:\n");
     for (const char *const *n = fn_integrator_names(); *n; ++n) {
