@@ -12,6 +12,7 @@ endif()
 
 option(FURNACE_WERROR "Treat warnings as errors" OFF)
 option(FURNACE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FURNACE_FUZZ "Build the fuzz targets as libFuzzer binaries, everything with ASan+UBSan (clang only)" OFF)
 
 add_compile_options(-Wall -Wextra)
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
@@ -20,6 +21,14 @@ if(FURNACE_WERROR)
 endif()
 if(FURNACE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(FURNACE_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID STREQUAL "Clang" OR NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FURNACE_FUZZ needs clang: -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
 # Strict IEEE arithmetic: no -ffast-math, no contraction into FMA, so results do not depend on

@@ -10,6 +10,9 @@ packages=(
     libjansson-dev                        # JSON scenes
     libssl-dev                            # SHA-256 of scene files (libcrypto)
     libcmocka-dev                         # unit tests
+    valgrind                              # memcheck pass (tests/valgrind)
+    clang libclang-rt-14-dev libomp-dev   # libFuzzer targets (ci/fuzz.sh)
+    assimp-testmodels                     # fuzz seeds: malformed and odd OBJ/PLY files
 )
 missing=()
 for p in "${packages[@]}"; do

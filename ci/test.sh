@@ -2,6 +2,8 @@
 # The whole test suite: install what is missing, then build twice and run every test in both:
 #   build/ci-release  Release, warnings as errors
 #   build/ci-asan     Debug with AddressSanitizer + UndefinedBehaviorSanitizer, warnings as errors
+# The release build's tests include a Valgrind memcheck pass; then the two builds' images are
+# compared (ci/determinism.sh), and the fuzz targets get a short run (ci/fuzz.sh, about 2 min).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -17,3 +19,9 @@ bash ci/build.sh build/ci-asan -DCMAKE_BUILD_TYPE=Debug -DFURNACE_WERROR=ON -DFU
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 (cd build/ci-asan && ctest --output-on-failure -j "$jobs")
+
+echo "== determinism: 1 vs 2 threads, release vs debug"
+bash ci/determinism.sh build/ci-release build/ci-asan
+
+echo "== fuzzing (clang, libFuzzer): 25 s per target"
+bash ci/fuzz.sh 25 build/ci-fuzz

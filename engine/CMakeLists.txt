@@ -4,6 +4,7 @@ add_library(furnace_engine STATIC
   src/core/rng.c
   src/core/sampling.c
   src/core/atomic_file.c
+  src/core/limits.c
   src/geometry/bbox.c
   src/geometry/intersect.c
   src/camera/pinhole.c

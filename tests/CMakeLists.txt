@@ -29,6 +29,9 @@ furnace_unit_test(test_furnace)
 furnace_unit_test(test_sampling_chi2)
 furnace_unit_test(test_bsdf_specular)
 furnace_unit_test(test_bsdf_ggx)
+furnace_unit_test(test_nonfinite)
+furnace_unit_test(test_atomic_file)
+furnace_unit_test(test_limits)
 
 # Command-line behaviour: exit codes, messages, no partial output.
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_errors.sh
@@ -42,3 +45,26 @@ set_tests_properties(cli_bench PROPERTIES LABELS cli)
 add_test(NAME cli_trace COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_trace.sh
          $<TARGET_FILE:furnace> ${CMAKE_CURRENT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/cli_trace)
 set_tests_properties(cli_trace PROPERTIES LABELS cli)
+add_test(NAME cli_reliability COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_reliability.sh
+         $<TARGET_FILE:furnace> ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/cli_reliability)
+set_tests_properties(cli_reliability PROPERTIES LABELS cli)
+
+# Fuzz targets; in ordinary builds they replay the kept regression inputs (tests/fuzz/regressions).
+add_subdirectory(fuzz)
+
+# Valgrind memcheck over small renders (tests/valgrind/), in builds without sanitizers. Runs
+# furnace-memcheck: the furnace command with the OpenImageIO bridge replaced (image_stub.c says why).
+find_program(VALGRIND_PROGRAM valgrind)
+if(VALGRIND_PROGRAM AND NOT FURNACE_SANITIZE AND NOT FURNACE_FUZZ)
+  get_target_property(furnace_cli_sources furnace SOURCES)
+  list(TRANSFORM furnace_cli_sources PREPEND ${PROJECT_SOURCE_DIR}/engine/)
+  add_executable(furnace-memcheck ${furnace_cli_sources} valgrind/image_stub.c)
+  target_link_libraries(furnace-memcheck PRIVATE furnace_engine)
+  target_include_directories(furnace-memcheck PRIVATE ${PROJECT_SOURCE_DIR}/engine/cli ${PROJECT_SOURCE_DIR}/engine/src)
+  # without a reference to OpenImageIO, --as-needed drops it and libhwy with it
+  target_link_options(furnace-memcheck PRIVATE -Wl,--as-needed)
+  set_target_properties(furnace-memcheck PROPERTIES LINKER_LANGUAGE CXX)
+  add_test(NAME valgrind_memcheck COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/valgrind/memcheck.sh
+           $<TARGET_FILE:furnace-memcheck> ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/valgrind)
+  set_tests_properties(valgrind_memcheck PROPERTIES LABELS valgrind TIMEOUT 600)
+endif()

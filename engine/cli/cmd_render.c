@@ -12,6 +12,7 @@
 #include "fn_accel.h"
 #include "fn_film.h"
 #include "fn_integrator.h"
+#include "fn_limits.h"
 #include "fn_render.h"
 #include "fn_scene.h"
 
@@ -31,8 +32,10 @@ void cmd_render_usage(FILE *out)
             "      --threads N        threads (default: all)\n"
             "      --max-depth N      bounces after the camera ray\n"
             "      --quiet            no progress or summary\n"
+            "      --memory-limit MIB refuse a render whose memory estimate exceeds this (default: physical\n"
+            "                         memory)\n"
             "      --inject-fault F   testing only: render with a deliberate error (no-light-cosine,\n"
-            "                         no-surface-cosine, no-rr-division) to show that tests catch it\n"
+            "                         no-surface-cosine, no-rr-division, nan-sample) to show that tests catch it\n"
             "\n"
             "Flags override the scene file's settings.\n");
 }
@@ -45,6 +48,7 @@ typedef struct render_options {
     const char *integrator;
     int64_t spp, seed, threads, max_depth; /* -1: from the scene */
     int64_t width, height;
+    int64_t memory_limit_mib; /* 0: physical memory */
     fn_fault fault;
     bool quiet;
 } render_options;
@@ -78,7 +82,7 @@ static bool parse_size(const char *text, int64_t *w, int64_t *h)
 static int parse_options(int argc, char **argv, render_options *o)
 {
     enum { OPT_PNG = 256, OPT_SPP, OPT_SIZE, OPT_ACCEL, OPT_INTEGRATOR, OPT_SEED, OPT_THREADS, OPT_DEPTH,
-           OPT_QUIET, OPT_FAULT, OPT_HELP };
+           OPT_QUIET, OPT_FAULT, OPT_MEMORY, OPT_HELP };
     static const struct option longopts[] = {
         {"output", required_argument, NULL, 'o'},     {"png", required_argument, NULL, OPT_PNG},
         {"spp", required_argument, NULL, OPT_SPP},     {"size", required_argument, NULL, OPT_SIZE},
@@ -86,6 +90,7 @@ static int parse_options(int argc, char **argv, render_options *o)
         {"seed", required_argument, NULL, OPT_SEED},   {"threads", required_argument, NULL, OPT_THREADS},
         {"max-depth", required_argument, NULL, OPT_DEPTH}, {"quiet", no_argument, NULL, OPT_QUIET},
         {"inject-fault", required_argument, NULL, OPT_FAULT}, {"help", no_argument, NULL, OPT_HELP},
+        {"memory-limit", required_argument, NULL, OPT_MEMORY},
         {NULL, 0, NULL, 0}};
     *o = (render_options){.spp = -1, .seed = -1, .threads = -1, .max_depth = -1, .width = -1, .height = -1};
     optind = 1;
@@ -104,6 +109,10 @@ static int parse_options(int argc, char **argv, render_options *o)
         case OPT_THREADS: ok = parse_int(optarg, &o->threads); break;
         case OPT_DEPTH: ok = parse_int(optarg, &o->max_depth) && o->max_depth >= 0; break;
         case OPT_QUIET: o->quiet = true; break;
+        case OPT_MEMORY:
+            ok = parse_int(optarg, &o->memory_limit_mib) && o->memory_limit_mib > 0 &&
+                 o->memory_limit_mib < (INT64_C(1) << 40);
+            break;
         case OPT_FAULT:
             o->fault = fn_fault_from_name(optarg);
             ok = o->fault != FN_FAULT_COUNT;
@@ -192,6 +201,11 @@ int cmd_render(int argc, char **argv)
     }
     const char *accel_name = o.accel ? o.accel : (st == FN_OK ? settings.accelerator : "");
     const char *integ_name = o.integrator ? o.integrator : (st == FN_OK ? settings.integrator : "");
+    if (st == FN_OK) {
+        /* before the film and the accelerator allocate anything */
+        st = fn_check_render_memory(ctx, cam.width, cam.height, fn_prims_count(fn_scene_prims(scene)),
+                                    (uint64_t)o.memory_limit_mib << 20);
+    }
     if (st == FN_OK) st = fn_accel_create(ctx, accel_name, &accel);
     if (st == FN_OK) st = fn_integrator_create(ctx, integ_name, &integ);
     if (st == FN_OK) st = fn_film_create(ctx, cam.width, cam.height, &film);
@@ -221,17 +235,19 @@ int cmd_render(int argc, char **argv)
         default_output(o.scene, output, sizeof output);
     }
     if (st == FN_OK) {
-        char spp[32], seed[32], secs[32], depth[32];
+        char spp[32], seed[32], secs[32], depth[32], nonfinite[32];
         snprintf(spp, sizeof spp, "%u", settings.spp);
         snprintf(seed, sizeof seed, "%" PRIu64, settings.seed);
         snprintf(secs, sizeof secs, "%.6f", rs.seconds);
         snprintf(depth, sizeof depth, "%u", settings.max_depth);
+        snprintf(nonfinite, sizeof nonfinite, "%" PRIu64, rs.nonfinite);
         fn_image_attr attrs[] = {
             {"furnace:version", fn_version()},   {"furnace:scene", o.scene},
             {"furnace:scene_sha256", fn_scene_hash(scene)}, {"furnace:spp", spp},
             {"furnace:seed", seed},              {"furnace:integrator", fn_integrator_name(integ)},
             {"furnace:accelerator", fn_accel_name(accel)}, {"furnace:max_depth", depth},
             {"furnace:render_seconds", secs},    {"furnace:fault", fn_fault_name(o.fault)},
+            {"furnace:nonfinite_samples", nonfinite},
         };
         st = fn_film_write_exr(ctx, film, output, attrs, sizeof attrs / sizeof attrs[0]);
     }
@@ -246,10 +262,14 @@ int cmd_render(int argc, char **argv)
                rs.seconds, rs.seconds > 0.0 ? (double)rs.samples / rs.seconds : 0.0,
                rs.seconds > 0.0 ? (double)rs.rays / rs.seconds * 1e-6 : 0.0);
         printf("image mean (linear RGB): %.6f %.6f %.6f\n", mean[0], mean[1], mean[2]);
-        if (rs.nonfinite > 0) {
-            printf("warning: %" PRIu64 " non-finite samples were left out\n", rs.nonfinite);
-        }
         printf("wrote %s%s%s\n", output, o.png ? " and " : "", o.png ? o.png : "");
+    }
+    if (st == FN_OK && rs.nonfinite > 0) {
+        /* Shown even with --quiet: the image is not what was asked for. */
+        fprintf(stderr,
+                "furnace render: warning: %" PRIu64 " non-finite (NaN or infinite) samples in %" PRIu64
+                " pixels were left out, the first at pixel (%u, %u)\n",
+                rs.nonfinite, rs.nonfinite_pixels, rs.nonfinite_x, rs.nonfinite_y);
     }
     if (st != FN_OK) {
         fprintf(stderr, "furnace render: %s\n", fn_context_error(ctx));

@@ -17,6 +17,7 @@ typedef enum fn_fault {
     FN_FAULT_NO_LIGHT_COSINE,    /* drop cos theta' at the emitter in light sampling */
     FN_FAULT_NO_SURFACE_COSINE,  /* drop cos theta at the receiver in light sampling */
     FN_FAULT_NO_RR_DIVISION,     /* Russian roulette without dividing by the survival probability */
+    FN_FAULT_NAN_SAMPLE,         /* one path in 16 (by its first random number) returns NaN */
     FN_FAULT_COUNT
 } fn_fault;
 

@@ -29,6 +29,8 @@ typedef struct fn_render_stats {
     uint64_t rays;
     uint64_t samples;   /* samples added to the film */
     uint64_t nonfinite; /* samples that came out NaN or infinite and were left out */
+    uint64_t nonfinite_pixels; /* pixels with at least one such sample */
+    uint32_t nonfinite_x, nonfinite_y; /* the first of them in row-major order (when nonfinite > 0) */
 } fn_render_stats;
 
 /* Renders into the film, adding settings->spp samples to every pixel. */

@@ -4,11 +4,15 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -93,10 +97,94 @@ int write_image(const char *path, const char *format, int width, int height, int
     return FN_OIIO_OK;
 }
 
-int read_image(const char *path, int *width, int *height, int *nchannels, char ***names_out,
+// OpenEXR allocates each header attribute at the size the file states before it reads the value,
+// so a 1 KB file can make it allocate and clear gigabytes (found by fuzzing). Before OIIO opens a
+// file that starts with the EXR magic number, walk its headers (name, type, 32-bit size, value;
+// an empty name ends a header; a multi-part file ends with an empty header) and require every
+// size to fit in what is left of the file. Other files go to OIIO unchecked.
+bool exr_headers_fit(const char *path, std::string &why)
+{
+    std::unique_ptr<FILE, int (*)(FILE *)> f(std::fopen(path, "rb"), std::fclose);
+    if (!f) {
+        return true; // OIIO reports the missing file
+    }
+    unsigned char magic[8];
+    if (std::fread(magic, 1, 8, f.get()) != 8 || magic[0] != 0x76 || magic[1] != 0x2f || magic[2] != 0x31 ||
+        magic[3] != 0x01) {
+        return true;
+    }
+    if (std::fseek(f.get(), 0, SEEK_END) != 0) {
+        return true;
+    }
+    long end = std::ftell(f.get());
+    std::fseek(f.get(), 8, SEEK_SET);
+    bool multipart = (magic[5] & 0x10) != 0;
+    for (int header = 0;; header++) {
+        for (int attr = 0;; attr++) {
+            std::string name, type;
+            int c;
+            while ((c = std::fgetc(f.get())) > 0 && name.size() < 256) {
+                name.push_back(static_cast<char>(c));
+            }
+            if (c == EOF) {
+                why = "EXR header ends early";
+                return false;
+            }
+            if (name.empty()) {
+                if (attr == 0 && header > 0) {
+                    return true; // the empty header that ends a multi-part file
+                }
+                break;
+            }
+            while ((c = std::fgetc(f.get())) > 0 && type.size() < 256) {
+                type.push_back(static_cast<char>(c));
+            }
+            unsigned char b[4];
+            if (c != 0 || std::fread(b, 1, 4, f.get()) != 4) {
+                why = "EXR header attribute '" + name + "' is cut off";
+                return false;
+            }
+            uint32_t size = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<uint32_t>(b[3]) << 24);
+            long left = end - std::ftell(f.get());
+            if (size > 0x7fffffffu || static_cast<long>(size) > left) {
+                why = "EXR header attribute '" + name + "' claims " + std::to_string(size) + " bytes but only " +
+                      std::to_string(left) + " are left in the file";
+                return false;
+            }
+            std::fseek(f.get(), static_cast<long>(size), SEEK_CUR);
+        }
+        if (!multipart) {
+            return true;
+        }
+    }
+}
+
+// Opens with the reader the extension names only: ImageInput::open would hand a file that reader
+// rejects to every other format OIIO has (HEIF, TIFF, ...), which is slow and widens what a
+// broken file reaches. Without a known extension, OIIO guesses from the content.
+std::unique_ptr<OIIO::ImageInput> open_input(const char *path)
+{
+    auto in = OIIO::ImageInput::create(path, false);
+    if (!in) {
+        return OIIO::ImageInput::open(path);
+    }
+    OIIO::ImageSpec spec;
+    if (!in->open(path, spec)) {
+        std::string message = in->geterror();
+        throw std::runtime_error(message.empty() ? std::string("cannot open ") + path : message);
+    }
+    return in;
+}
+
+int read_image(const char *path, size_t max_bytes, int *width, int *height, int *nchannels, char ***names_out,
                float **pixels_out, char *err, size_t errlen)
 {
-    auto in = OIIO::ImageInput::open(path);
+    std::string why;
+    if (!exr_headers_fit(path, why)) {
+        set_error(err, errlen, why);
+        return FN_OIIO_ERROR;
+    }
+    auto in = open_input(path);
     if (!in) {
         set_error(err, errlen, OIIO::geterror());
         return FN_OIIO_ERROR;
@@ -111,6 +199,12 @@ int read_image(const char *path, int *width, int *height, int *nchannels, char *
     size_t nch = static_cast<size_t>(spec.nchannels);
     if (w > SIZE_MAX / h || w * h > SIZE_MAX / nch / sizeof(float)) {
         set_error(err, errlen, "image too large");
+        return FN_OIIO_ERROR;
+    }
+    if (w * h * nch * sizeof(float) > max_bytes) {
+        set_error(err, errlen, std::to_string(w) + "x" + std::to_string(h) + " pixels of " + std::to_string(nch) +
+                                   " channels need " + std::to_string(w * h * nch * sizeof(float)) +
+                                   " bytes as float, more than the limit of " + std::to_string(max_bytes));
         return FN_OIIO_ERROR;
     }
     std::unique_ptr<float, free_deleter> pixels(static_cast<float *>(std::malloc(w * h * nch * sizeof(float))));
@@ -146,7 +240,12 @@ int read_image(const char *path, int *width, int *height, int *nchannels, char *
 
 int read_attr(const char *path, const char *name, char **value_out, char *err, size_t errlen)
 {
-    auto in = OIIO::ImageInput::open(path);
+    std::string why;
+    if (!exr_headers_fit(path, why)) {
+        set_error(err, errlen, why);
+        return FN_OIIO_ERROR;
+    }
+    auto in = open_input(path);
     if (!in) {
         set_error(err, errlen, OIIO::geterror());
         return FN_OIIO_ERROR;
@@ -188,8 +287,8 @@ extern "C" int fn_oiio_write(const char *path, const char *format, int width, in
     });
 }
 
-extern "C" int fn_oiio_read(const char *path, int *width, int *height, int *nchannels,
-                            char ***channel_names_out, float **pixels_out, char *err, size_t errlen)
+extern "C" int fn_oiio_read_limited(const char *path, size_t max_bytes, int *width, int *height, int *nchannels,
+                                    char ***channel_names_out, float **pixels_out, char *err, size_t errlen)
 {
     if (!path || !width || !height || !nchannels || !channel_names_out || !pixels_out) {
         set_error(err, errlen, "fn_oiio_read: invalid arguments");
@@ -199,8 +298,15 @@ extern "C" int fn_oiio_read(const char *path, int *width, int *height, int *ncha
     *channel_names_out = nullptr;
     *pixels_out = nullptr;
     return guarded(err, errlen, [&] {
-        return read_image(path, width, height, nchannels, channel_names_out, pixels_out, err, errlen);
+        return read_image(path, max_bytes, width, height, nchannels, channel_names_out, pixels_out, err, errlen);
     });
+}
+
+extern "C" int fn_oiio_read(const char *path, int *width, int *height, int *nchannels,
+                            char ***channel_names_out, float **pixels_out, char *err, size_t errlen)
+{
+    return fn_oiio_read_limited(path, SIZE_MAX, width, height, nchannels, channel_names_out, pixels_out, err,
+                                errlen);
 }
 
 extern "C" void fn_oiio_free_image(char **channel_names, int nchannels, float *pixels)

@@ -31,6 +31,10 @@ int fn_oiio_write(const char *path, const char *format, int width, int height, i
  * and frees them with fn_oiio_free_image; on failure the outputs are NULL/0. */
 int fn_oiio_read(const char *path, int *width, int *height, int *nchannels,
                  char ***channel_names_out, float **pixels_out, char *err, size_t errlen);
+/* As fn_oiio_read, but refuses (before allocating) an image whose float pixels would take more than
+ * max_bytes: a small file can declare a huge image. */
+int fn_oiio_read_limited(const char *path, size_t max_bytes, int *width, int *height, int *nchannels,
+                         char ***channel_names_out, float **pixels_out, char *err, size_t errlen);
 void fn_oiio_free_image(char **channel_names, int nchannels, float *pixels); /* accepts NULL */
 
 /* Reads one header attribute of the first subimage as a string (non-string attributes are

@@ -1,4 +1,5 @@
 /* Integrators: lookup by name and settings. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -7,7 +8,7 @@
 static const fn_integrator_algo *const algos[] = {&fn_integrator_path};
 static const char *const algo_names[] = {"path", NULL};
 static const char *const fault_names[FN_FAULT_COUNT] = {"none", "no-light-cosine", "no-surface-cosine",
-                                                         "no-rr-division"};
+                                                         "no-rr-division", "nan-sample"};
 
 const char *const *fn_integrator_names(void) { return algo_names; }
 
@@ -52,5 +53,8 @@ void fn_integrator_set_fault(fn_integrator *integ, fn_fault fault) { integ->faul
 fn_rgb fn_integrator_radiance(const fn_integrator *integ, const fn_scene *scene, const fn_accel *accel,
                               const fn_ray *ray, fn_rng *rng, fn_path_counters *counters)
 {
+    if (integ->fault == FN_FAULT_NAN_SAMPLE && fn_rng_float(rng) < 1.0f / 16.0f) {
+        return fn_rgb3(NAN, 0.0f, 0.0f);
+    }
     return integ->algo->radiance(integ, scene, accel, ray, rng, counters);
 }

@@ -35,18 +35,19 @@ fn_status fn_render(fn_context *ctx, const fn_scene *scene, const fn_accel *acce
     uint32_t tiles_x = (width + TILE - 1) / TILE, tiles_y = (height + TILE - 1) / TILE;
     int64_t ntiles = (int64_t)tiles_x * tiles_y;
     int threads = settings->threads > 0 ? settings->threads : omp_get_max_threads();
-    uint64_t rays = 0, samples = 0, nonfinite = 0;
+    uint64_t rays = 0, samples = 0, nonfinite = 0, nonfinite_pixels = 0, first_nonfinite = UINT64_MAX;
     int64_t tiles_done = 0;
     double start = now_seconds(), last_report = start;
 
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) reduction(+ : samples, nonfinite)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) reduction(+ : samples, nonfinite, nonfinite_pixels) \
+    reduction(min : first_nonfinite)
     for (int64_t tile = 0; tile < ntiles; ++tile) {
         uint32_t x0 = (uint32_t)(tile % tiles_x) * TILE, y0 = (uint32_t)(tile / tiles_x) * TILE;
         uint32_t x1 = x0 + TILE < width ? x0 + TILE : width, y1 = y0 + TILE < height ? y0 + TILE : height;
         fn_path_counters counters = {0};
         for (uint32_t y = y0; y < y1; ++y) {
             for (uint32_t x = x0; x < x1; ++x) {
-                uint64_t pixel = (uint64_t)y * width + x;
+                uint64_t pixel = (uint64_t)y * width + x, pixel_nonfinite = 0;
                 for (uint64_t s = settings->first_sample; s < settings->first_sample + settings->spp; ++s) {
                     fn_rng rng = fn_rng_for_sample(settings->seed, pixel, s);
                     float jx = fn_rng_float(&rng), jy = fn_rng_float(&rng);
@@ -58,8 +59,13 @@ fn_status fn_render(fn_context *ctx, const fn_scene *scene, const fn_accel *acce
                         fn_film_add_sample(film, x, y, value);
                         samples++;
                     } else {
-                        nonfinite++;
+                        pixel_nonfinite++;
                     }
+                }
+                if (pixel_nonfinite > 0) {
+                    nonfinite += pixel_nonfinite;
+                    nonfinite_pixels++;
+                    first_nonfinite = pixel < first_nonfinite ? pixel : first_nonfinite;
                 }
             }
         }
@@ -84,6 +90,9 @@ fn_status fn_render(fn_context *ctx, const fn_scene *scene, const fn_accel *acce
         stats->rays = rays;
         stats->samples = samples;
         stats->nonfinite = nonfinite;
+        stats->nonfinite_pixels = nonfinite_pixels;
+        stats->nonfinite_x = nonfinite ? (uint32_t)(first_nonfinite % width) : 0;
+        stats->nonfinite_y = nonfinite ? (uint32_t)(first_nonfinite / width) : 0;
     }
     return FN_OK;
 }

@@ -1,0 +1,28 @@
+/* fn_limits.h: limits a user meets before the machine does. A render's memory is estimated from its
+ * image size and primitive count, and a render whose estimate exceeds the limit (by default the
+ * machine's physical memory) is refused before anything large is allocated. Samples per pixel cost
+ * time, not memory: the film keeps sums, not samples. */
+#ifndef FN_LIMITS_H
+#define FN_LIMITS_H
+
+#include <stdint.h>
+#include "fn_context.h"
+
+typedef struct fn_memory_estimate {
+    uint64_t film;     /* per-pixel sums, sums of squares and counts */
+    uint64_t output;   /* the float buffer an EXR is written from */
+    uint64_t geometry; /* primitives and the largest of our accelerators over them */
+    uint64_t total;
+} fn_memory_estimate;
+
+/* Bytes of physical memory (sysconf), or 0 when the system does not say. */
+uint64_t fn_memory_physical(void);
+
+fn_memory_estimate fn_render_memory_estimate(uint32_t width, uint32_t height, uint64_t primitives);
+
+/* FN_ERROR_INPUT with the estimate and the limit when the estimate exceeds limit_bytes
+ * (0: fn_memory_physical(); no check when that is unknown too). */
+fn_status fn_check_render_memory(fn_context *ctx, uint32_t width, uint32_t height, uint64_t primitives,
+                                 uint64_t limit_bytes);
+
+#endif
