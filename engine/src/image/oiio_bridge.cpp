@@ -118,7 +118,11 @@ bool exr_headers_fit(const char *path, std::string &why)
     }
     long end = std::ftell(f.get());
     std::fseek(f.get(), 8, SEEK_SET);
-    bool multipart = (magic[5] & 0x10) != 0;
+    bool multipart = (magic[5] & 0x10) != 0, tiled = (magic[5] & 0x02) != 0;
+    // A scanline image's chunk offset table (8 bytes per chunk) follows the header; OpenEXR
+    // allocates and fills it from the dataWindow the header states (a 1.3 KB file took 48 s).
+    int64_t height = 0, width = 0;
+    int lines_per_chunk = 1;
     for (int header = 0;; header++) {
         for (int attr = 0;; attr++) {
             std::string name, type;
@@ -151,9 +155,39 @@ bool exr_headers_fit(const char *path, std::string &why)
                       std::to_string(left) + " are left in the file";
                 return false;
             }
+            if (header == 0 && ((name == "dataWindow" && type == "box2i" && size == 16) ||
+                                (name == "compression" && type == "compression" && size == 1))) {
+                unsigned char v[16];
+                if (std::fread(v, 1, size, f.get()) != size) {
+                    why = "EXR header attribute '" + name + "' is cut off";
+                    return false;
+                }
+                if (size == 1) {
+                    // NONE, RLE, ZIPS: 1 line; ZIP, PXR24: 16; PIZ, B44, B44A, DWAA: 32; DWAB: 256
+                    static const int lines[] = {1, 1, 1, 16, 32, 16, 32, 32, 32, 256};
+                    lines_per_chunk = v[0] < 10 ? lines[v[0]] : 1;
+                } else {
+                    auto i32 = [&](int k) {
+                        return static_cast<int32_t>(v[4 * k] | (v[4 * k + 1] << 8) | (v[4 * k + 2] << 16) |
+                                                    (static_cast<uint32_t>(v[4 * k + 3]) << 24));
+                    };
+                    width = static_cast<int64_t>(i32(2)) - i32(0) + 1;
+                    height = static_cast<int64_t>(i32(3)) - i32(1) + 1;
+                }
+                continue;
+            }
             std::fseek(f.get(), static_cast<long>(size), SEEK_CUR);
         }
         if (!multipart) {
+            if (!tiled && width > 0 && height > 0) {
+                int64_t chunks = (height + lines_per_chunk - 1) / lines_per_chunk;
+                long left = end - std::ftell(f.get());
+                if (chunks > left / 8) {
+                    why = "EXR header declares " + std::to_string(height) + " lines in " + std::to_string(chunks) +
+                          " chunks, but the file has only " + std::to_string(left) + " bytes for their offsets";
+                    return false;
+                }
+            }
             return true;
         }
     }

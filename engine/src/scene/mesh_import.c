@@ -164,13 +164,36 @@ fn_status fn_mesh_import(fn_scene *scene, const char *path, const char *label, u
         return checked;
     }
 
-    /* No aiProcess_FindDegenerates or fix-ups: we check and count degenerates ourselves.
-     * PreTransformVertices applies node transforms, so every mesh lands in scene space. Validation
-     * runs before the other steps, which trust face indices (a PLY face naming vertex 2^32 - 1
-     * crashed Triangulate, found by fuzzing); it rejects only meshes we could not use anyway. */
-    const struct aiScene *ai =
-        aiImportFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_PreTransformVertices);
+    /* Import with validation only, check what post-processing trusts, then post-process:
+     * Triangulate crashed on a face naming vertex 2^32 - 1 (validation catches it) and aborts on a
+     * mesh whose primitive types claim polygons it does not have; and aiApplyPostProcessing
+     * crashes when a step fails, as on a mesh without triangles (all found by fuzzing). No
+     * aiProcess_FindDegenerates or fix-ups: we check and count degenerates ourselves.
+     * PreTransformVertices applies node transforms, so every mesh lands in scene space. */
+    const struct aiScene *ai = aiImportFile(path, aiProcess_ValidateDataStructure);
     if (!ai) {
+        return fn_fail(ctx, FN_ERROR_INPUT, "%s: cannot read mesh '%s': %s", label, path, aiGetErrorString());
+    }
+    uint64_t polygons = 0;
+    for (unsigned mi = 0; mi < ai->mNumMeshes; ++mi) {
+        const struct aiMesh *mesh = ai->mMeshes[mi];
+        bool larger = false;
+        for (unsigned fi = 0; fi < mesh->mNumFaces; ++fi) {
+            polygons += mesh->mFaces[fi].mNumIndices >= 3;
+            larger = larger || mesh->mFaces[fi].mNumIndices > 3;
+        }
+        if ((mesh->mPrimitiveTypes & aiPrimitiveType_POLYGON) && !larger) {
+            aiReleaseImport(ai);
+            return fn_fail(ctx, FN_ERROR_INPUT, "%s: mesh '%s': mesh %u claims polygons but has none", label, path,
+                           mi);
+        }
+    }
+    if (polygons == 0) {
+        aiReleaseImport(ai);
+        return fn_fail(ctx, FN_ERROR_INPUT, "%s: mesh '%s' has no triangles", label, path);
+    }
+    ai = aiApplyPostProcessing(ai, aiProcess_Triangulate | aiProcess_PreTransformVertices);
+    if (!ai) { /* Assimp has released the scene */
         return fn_fail(ctx, FN_ERROR_INPUT, "%s: cannot read mesh '%s': %s", label, path, aiGetErrorString());
     }
     uint64_t kept = 0, degenerate = 0;
