@@ -20,6 +20,7 @@
 #include "fn_checkpoint.h"
 #include "fn_film.h"
 #include "fn_integrator.h"
+#include "fn_limits.h"
 #include "fn_render.h"
 #include "fn_sample_tree.h"
 #include "fn_scene.h"
@@ -49,9 +50,11 @@ void cmd_render_usage(FILE *out)
             "      --no-checkpoint    never save progress\n"
             "      --resume           continue from the checkpoint; the result is bit-identical\n"
             "      --quiet            no progress or summary\n"
+            "      --memory-limit MIB refuse a render whose memory estimate exceeds this (default: physical\n"
+            "                         memory)\n"
             "      --inject-fault F   testing only: render with a deliberate error (no-light-cosine,\n"
             "                         no-surface-cosine, no-rr-division, albedo-low, emission-high,\n"
-            "                         swapped-fresnel) to show that tests catch it\n"
+            "                         swapped-fresnel, nan-sample) to show that tests catch it\n"
             "      --test-signal SIG:N[@R]\n"
             "                         testing only: after N finished tiles (on rank R only) send SIG (INT,\n"
             "                         TERM, KILL or STOP) to this process, to test interruptions\n"
@@ -73,6 +76,7 @@ typedef struct render_options {
     const char *checkpoint;
     int64_t spp, seed, threads, max_depth; /* -1: from the scene */
     int64_t width, height;
+    int64_t memory_limit_mib; /* 0: physical memory */
     double checkpoint_interval;
     bool no_checkpoint, resume;
     int test_signal;               /* 0: none */
@@ -153,6 +157,7 @@ static int parse_options(int argc, char **argv, render_options *o)
 {
     enum { OPT_PNG = 256, OPT_SPP, OPT_SIZE, OPT_ACCEL, OPT_INTEGRATOR, OPT_SEED, OPT_THREADS, OPT_DEPTH,
            OPT_QUIET, OPT_FAULT, OPT_SET, OPT_CKPT, OPT_CKPT_INTERVAL, OPT_NO_CKPT, OPT_RESUME, OPT_TEST_SIGNAL,
+           OPT_MEMORY,
            OPT_HELP };
     static const struct option longopts[] = {
         {"output", required_argument, NULL, 'o'},     {"png", required_argument, NULL, OPT_PNG},
@@ -166,6 +171,7 @@ static int parse_options(int argc, char **argv, render_options *o)
         {"checkpoint-interval", required_argument, NULL, OPT_CKPT_INTERVAL},
         {"no-checkpoint", no_argument, NULL, OPT_NO_CKPT}, {"resume", no_argument, NULL, OPT_RESUME},
         {"test-signal", required_argument, NULL, OPT_TEST_SIGNAL},
+        {"memory-limit", required_argument, NULL, OPT_MEMORY},
         {NULL, 0, NULL, 0}};
     *o = (render_options){.spp = -1, .seed = -1, .threads = -1, .max_depth = -1, .width = -1, .height = -1,
                           .checkpoint_interval = 60.0};
@@ -190,6 +196,10 @@ static int parse_options(int argc, char **argv, render_options *o)
         case OPT_NO_CKPT: o->no_checkpoint = true; break;
         case OPT_RESUME: o->resume = true; break;
         case OPT_TEST_SIGNAL: ok = parse_test_signal(optarg, o); break;
+        case OPT_MEMORY:
+            ok = parse_int(optarg, &o->memory_limit_mib) && o->memory_limit_mib > 0 &&
+                 o->memory_limit_mib < (INT64_C(1) << 40);
+            break;
         case OPT_FAULT:
             o->fault = fn_fault_from_name(optarg);
             ok = o->fault != FN_FAULT_COUNT;
@@ -401,6 +411,25 @@ static fn_status resume_job(render_job *job, uint32_t *tiles_resumed)
     return FN_OK;
 }
 
+/* Shown even with --quiet: the image is not what was asked for. The pixels come from the final
+ * film (fewer finite samples than spp), so they are exact across ranks and resumed runs. */
+static void report_nonfinite(const fn_film *film, uint32_t spp, uint64_t nonfinite)
+{
+    uint64_t pixels = 0;
+    uint32_t first_x = 0, first_y = 0;
+    for (uint32_t y = 0; y < fn_film_height(film); ++y) {
+        for (uint32_t x = 0; x < fn_film_width(film); ++x) {
+            if (fn_film_count(film, x, y) < spp && pixels++ == 0) {
+                first_x = x, first_y = y;
+            }
+        }
+    }
+    fprintf(stderr,
+            "furnace render: warning: %" PRIu64 " non-finite (NaN or infinite) samples in %" PRIu64
+            " pixels were left out, the first at pixel (%u, %u)\n",
+            nonfinite, pixels, first_x, first_y);
+}
+
 static void add_tile_stats(const render_job *job, fn_render_stats *total)
 {
     total->rays = total->samples = total->nonfinite = 0;
@@ -464,6 +493,11 @@ int cmd_render(int argc, char **argv)
     }
     const char *accel_name = o.accel ? o.accel : (st == FN_OK ? settings.accelerator : "");
     const char *integ_name = o.integrator ? o.integrator : (st == FN_OK ? settings.integrator : "");
+    if (st == FN_OK) {
+        /* before the film and the accelerator allocate anything */
+        st = fn_check_render_memory(ctx, cam.width, cam.height, fn_prims_count(fn_scene_prims(scene)),
+                                    (uint64_t)o.memory_limit_mib << 20);
+    }
     if (st == FN_OK) st = fn_accel_create(ctx, accel_name, &accel);
     if (st == FN_OK) st = fn_integrator_create(ctx, integ_name, &integ);
     if (st == FN_OK) st = fn_film_create(ctx, cam.width, cam.height, &film);
@@ -627,17 +661,19 @@ int cmd_render(int argc, char **argv)
         st = fn_film_add_film(ctx, film, job.segments[0].film);
     }
     if (st == FN_OK && lead) {
-        char spp[32], seed[32], secs[32], depth[32];
+        char spp[32], seed[32], secs[32], depth[32], nonfinite[32];
         snprintf(spp, sizeof spp, "%u", settings.spp);
         snprintf(seed, sizeof seed, "%" PRIu64, settings.seed);
         snprintf(secs, sizeof secs, "%.6f", rs.seconds);
         snprintf(depth, sizeof depth, "%u", settings.max_depth);
+        snprintf(nonfinite, sizeof nonfinite, "%" PRIu64, rs.nonfinite);
         fn_image_attr attrs[] = {
             {"furnace:version", fn_version()},   {"furnace:scene", o.scene},
             {"furnace:scene_sha256", fn_scene_hash(scene)}, {"furnace:spp", spp},
             {"furnace:seed", seed},              {"furnace:integrator", fn_integrator_name(integ)},
             {"furnace:accelerator", fn_accel_name(accel)}, {"furnace:max_depth", depth},
             {"furnace:render_seconds", secs},    {"furnace:fault", fn_fault_name(o.fault)},
+            {"furnace:nonfinite_samples", nonfinite},
         };
         st = fn_film_write_exr(ctx, film, output, attrs, sizeof attrs / sizeof attrs[0]);
         if (st == FN_OK && o.png) {
@@ -668,10 +704,10 @@ int cmd_render(int argc, char **argv)
                    (uint32_t)(job.ntiles * job.nsegments));
         }
         printf("image mean (linear RGB): %.6f %.6f %.6f\n", mean[0], mean[1], mean[2]);
-        if (rs.nonfinite > 0) {
-            printf("warning: %" PRIu64 " non-finite samples were left out\n", rs.nonfinite);
-        }
         printf("wrote %s%s%s\n", output, o.png ? " and " : "", o.png ? o.png : "");
+    }
+    if (st == FN_OK && lead && rs.nonfinite > 0) {
+        report_nonfinite(film, settings.spp, rs.nonfinite);
     }
     if (st != FN_OK && fn_context_error(ctx)[0] && (lead || distributed)) {
         if (distributed) {

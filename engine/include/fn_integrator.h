@@ -20,6 +20,7 @@ typedef enum fn_fault {
     FN_FAULT_ALBEDO_LOW,         /* every non-delta BSDF reflects 2 % less (an albedo off by 2 %) */
     FN_FAULT_EMISSION_HIGH,      /* emitted radiance 1 % too high */
     FN_FAULT_SWAPPED_FRESNEL,    /* smooth glass reflects with 1 - F and transmits with F */
+    FN_FAULT_NAN_SAMPLE,         /* one path in 16 (by its first random number) returns NaN */
     FN_FAULT_COUNT
 } fn_fault;
 

@@ -52,6 +52,8 @@ typedef struct fn_render_stats {
     uint64_t samples;   /* samples added to the film */
     uint64_t nonfinite; /* samples that came out NaN or infinite and were left out */
     bool stopped;       /* tile_done asked to stop: some tiles were not rendered */
+    uint64_t nonfinite_pixels; /* pixels with at least one such sample */
+    uint32_t nonfinite_x, nonfinite_y; /* the first of them in row-major order (when nonfinite > 0) */
 } fn_render_stats;
 
 /* Renders into the film, adding to every pixel the tree sum of its samples [first_sample,

@@ -1,4 +1,5 @@
 /* Integrators: lookup by name, parameters and per-scene preparation. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,7 +18,7 @@ static const char *const algo_names[NALGOS + 1] = {"path", "path-uniform", "path
                                                    "albedo", NULL};
 static const char *const fault_names[FN_FAULT_COUNT] = {"none", "no-light-cosine", "no-surface-cosine",
                                                          "no-rr-division", "albedo-low", "emission-high",
-                                                         "swapped-fresnel"};
+                                                         "swapped-fresnel", "nan-sample"};
 
 const char *const *fn_integrator_names(void) { return algo_names; }
 
@@ -149,5 +150,8 @@ bool fn_integrator_needs_prepare(const fn_integrator *integ, const fn_scene *sce
 fn_rgb fn_integrator_radiance(const fn_integrator *integ, const fn_scene *scene, const fn_accel *accel,
                               const fn_ray *ray, fn_rng *rng, fn_path_counters *counters)
 {
+    if (integ->fault == FN_FAULT_NAN_SAMPLE && fn_rng_float(rng) < 1.0f / 16.0f) {
+        return fn_rgb3(NAN, 0.0f, 0.0f);
+    }
     return integ->algo->radiance(integ, scene, accel, ray, rng, counters);
 }

@@ -109,7 +109,7 @@ fn_status fn_render(fn_context *ctx, const fn_scene *scene, const fn_accel *acce
     uint32_t tiles_x = (width + TILE - 1) / TILE;
     int64_t ntiles = fn_render_tile_count(width, height);
     int threads = settings->threads > 0 ? settings->threads : omp_get_max_threads();
-    uint64_t rays = 0, samples = 0, nonfinite = 0;
+    uint64_t rays = 0, samples = 0, nonfinite = 0, nonfinite_pixels = 0, first_nonfinite = UINT64_MAX;
     int64_t tiles_done = 0, tiles_todo = 0;
     for (int64_t tile = 0; tile < ntiles; ++tile) {
         tiles_todo += !(settings->skip_tiles && settings->skip_tiles[tile]);
@@ -117,7 +117,8 @@ fn_status fn_render(fn_context *ctx, const fn_scene *scene, const fn_accel *acce
     bool stop = false;
     double start = now_seconds(), last_report = start;
 
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) reduction(+ : samples, nonfinite)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) reduction(+ : samples, nonfinite, nonfinite_pixels) \
+    reduction(min : first_nonfinite)
     for (int64_t tile = 0; tile < ntiles; ++tile) {
         bool stopping;
 #pragma omp atomic read
@@ -132,7 +133,7 @@ fn_status fn_render(fn_context *ctx, const fn_scene *scene, const fn_accel *acce
         pixel_tree tree;
         for (uint32_t y = y0; y < y1; ++y) {
             for (uint32_t x = x0; x < x1; ++x) {
-                uint64_t pixel = (uint64_t)y * width + x;
+                uint64_t pixel = (uint64_t)y * width + x, pixel_nonfinite = 0;
                 tree.depth = 0;
                 for (uint64_t s = settings->first_sample; s < settings->first_sample + settings->spp; ++s) {
                     fn_rng rng = fn_rng_for_sample(settings->seed, pixel, s);
@@ -144,10 +145,15 @@ fn_status fn_render(fn_context *ctx, const fn_scene *scene, const fn_accel *acce
                     bool finite = rgb_is_finite(value);
                     tree_push_leaf(&tree, s, value, finite);
                     ts.samples += finite;
-                    ts.nonfinite += !finite;
+                    pixel_nonfinite += !finite;
                 }
                 tree_node sum = tree_fold(&tree);
                 fn_film_add_pixel(film, x, y, sum.sum, sum.sum_sq, sum.count);
+                if (pixel_nonfinite > 0) {
+                    ts.nonfinite += pixel_nonfinite;
+                    nonfinite_pixels++;
+                    first_nonfinite = pixel < first_nonfinite ? pixel : first_nonfinite;
+                }
             }
         }
         ts.rays = counters.rays;
@@ -183,6 +189,9 @@ fn_status fn_render(fn_context *ctx, const fn_scene *scene, const fn_accel *acce
         stats->samples = samples;
         stats->nonfinite = nonfinite;
         stats->stopped = tiles_done < tiles_todo;
+        stats->nonfinite_pixels = nonfinite_pixels;
+        stats->nonfinite_x = nonfinite ? (uint32_t)(first_nonfinite % width) : 0;
+        stats->nonfinite_y = nonfinite ? (uint32_t)(first_nonfinite / width) : 0;
     }
     return FN_OK;
 }
