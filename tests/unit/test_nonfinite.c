@@ -31,7 +31,7 @@ static result render(fn_context *ctx, fn_scene *scene, fn_fault fault, int threa
     assert_int_equal(fn_integrator_create(ctx, "path", &integ), FN_OK);
     fn_integrator_set_fault(integ, fault);
     assert_int_equal(fn_film_create(ctx, SIZE, SIZE, &r.film), FN_OK);
-    fn_render_settings rs = {NULL, SPP, 0, 7, threads, NULL, NULL};
+    fn_render_settings rs = {.spp = SPP, .seed = 7, .threads = threads};
     assert_int_equal(fn_render(ctx, scene, accel, integ, &rs, r.film, &r.stats), FN_OK);
     fn_integrator_release(integ);
     fn_accel_release(accel);
