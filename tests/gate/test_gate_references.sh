@@ -128,6 +128,43 @@ if [[ $mode == full ]]; then
     done
 fi
 
+# Whitted's spheres on a checkerboard against POV-Ray, with the whitted integrator at the scene's
+# 256 x 256 (supersampled reference, as above). Shadow rays pass through glass as POV-Ray's do
+# (whitted's transparent_shadows, the default). Margins of the clean run (seed 1, 64 spp): pixels
+# 100 % accept, blocks all accept, image max z 2.49 (2.934); at 16 spp 99.997 % and image z 0.94.
+# Faults: swapped-fresnel (pixels 89.7 %, image z 51.8), albedo-low (pixels 63.0 %, image z 154),
+# and glass that blocks shadow rays (transparent_shadows=0) are all rejected.
+name=whitted-spheres
+scene=$scenes/$name.json
+wh_spp=64
+[[ $mode == full ]] || wh_spp=16
+wh_common=(--rel-tol 2e-3 --scene "$scene")
+"$furnace" render "$scene" --spp $wh_spp --seed 1 --threads 2 -o "$work/$name-clean.exr" --quiet
+if "$furnace" compare "$work/$name-clean.exr" "$refs/$name/povray-mean.exr" "${wh_common[@]}" \
+    > "$work/$name-clean.txt"; then
+    pass
+else
+    fail "$name: clean render does not match POV-Ray"
+    cat "$work/$name-clean.txt"
+fi
+echo "MARGINS $name (256x256, $wh_spp spp, whitted, against POV-Ray):"
+grep -E "^(pixels|[0-9]+x[0-9]+ blocks|whole image|MSE)" "$work/$name-clean.txt" | sed 's/^/  /'
+if [[ $mode == full ]]; then
+    for f in swapped-fresnel albedo-low opaque-glass-shadows; do
+        extra=(--inject-fault "$f")
+        [[ $f == opaque-glass-shadows ]] && extra=(--set transparent_shadows=0)
+        "$furnace" render "$scene" --spp $wh_spp --seed 1 --threads 2 -o "$work/$name-$f.exr" --quiet "${extra[@]}"
+        if "$furnace" compare "$work/$name-$f.exr" "$refs/$name/povray-mean.exr" "${wh_common[@]}" \
+            > "$work/$name-$f.txt"; then
+            fail "$name: the injected fault $f passed the gate"
+        else
+            pass
+            echo "FAULT $name $f rejected:"
+            grep -E "FAIL$" "$work/$name-$f.txt" | sed 's/^/  /'
+        fi
+    done
+fi
+
 # A stale reference must not be used silently: the same check with a scene file that differs.
 cp "$scenes/cornell-box.json" "$work/cornell-box.json"
 echo " " >> "$work/cornell-box.json"

@@ -14,12 +14,42 @@
  *
  * Depth: max_depth counts bounces as in path: the camera ray's hit is at depth 0, and a surface at
  * depth max_depth shows only its emission. Branches whose throughput falls below MIN_THROUGHPUT are
- * dropped (Hall and Greenberg 1983's adaptive depth control), so glass cannot branch 2^depth times. */
+ * dropped (Hall and Greenberg 1983's adaptive depth control), so glass cannot branch 2^depth times.
+ *
+ * Shadows of glass: a ray tracer without caustics can only get them wrong one way or the other.
+ * With transparent_shadows = 1 (the default) a shadow ray passes through smooth glass unchanged, as
+ * POV-Ray's do through a clear (filter 1) pigment, so our images equal POV-Ray's reference; with 0
+ * glass blocks light like any other surface. */
 #include "delta_lights.h"
 #include "integrator_algo.h"
 
 #define MIN_THROUGHPUT 1e-4f
+#define SHADOW_EPSILON 1e-4f
+#define MAX_GLASS_CROSSINGS 64
 #define UC_LAST_LOBE 0x1.fffffep-1f /* the largest float below 1 */
+
+/* Visibility of a point light through any number of smooth glass surfaces, which let it pass. */
+static float glass_shadow_visibility(const void *user, const fn_accel *accel, const fn_surface_point *sp,
+                                     const fn_light_sample *ls, fn_path_counters *counters)
+{
+    const fn_scene *scene = user;
+    fn_surface_point from = *sp;
+    for (int crossing = 0; crossing < MAX_GLASS_CROSSINGS; ++crossing) {
+        fn_vec3 org = fn_offset_origin(&from, ls->wi);
+        fn_ray shadow = {org, fn_sub(ls->p, org), 0.0f, 1.0f - SHADOW_EPSILON};
+        fn_hit hit;
+        counters->rays++;
+        if (!fn_accel_closest_hit(accel, &shadow, &hit)) {
+            return 1.0f;
+        }
+        const fn_material *m = fn_scene_prim_material(scene, hit.prim);
+        if (!(fn_material_is_specular(m) && fn_material_transmits(m))) {
+            return 0.0f;
+        }
+        from = fn_prims_surface_point(fn_scene_prims(scene), &shadow, &hit);
+    }
+    return 0.0f; /* more glass than any scene should have: treat as blocked */
+}
 
 static fn_rgb trace(const fn_integrator *integ, const fn_scene *scene, const fn_accel *accel, const fn_ray *ray,
                     uint32_t depth, float throughput, fn_path_counters *counters)
@@ -38,8 +68,13 @@ static fn_rgb trace(const fn_integrator *integ, const fn_scene *scene, const fn_
         return radiance;
     }
     if (!fn_material_is_specular(mat)) {
-        fn_rgb direct =
-            fn_delta_lights_direct(scene, accel, &sp, &sh, mat, wo, fn_shadow_ray_visibility, NULL, counters);
+        bool through_glass = integ->params[0] != 0.0;
+        fn_rgb direct = fn_delta_lights_direct(scene, accel, &sp, &sh, mat, wo,
+                                               through_glass ? glass_shadow_visibility : fn_shadow_ray_visibility,
+                                               scene, counters);
+        if (integ->fault == FN_FAULT_ALBEDO_LOW) {
+            direct = fn_rgb_scale(direct, 0.98f); /* injected: the BSDF 2 % low */
+        }
         return fn_rgb_add(radiance, direct);
     }
     fn_bsdf_sample lobes[2];
@@ -52,7 +87,9 @@ static fn_rgb trace(const fn_integrator *integ, const fn_scene *scene, const fn_
         nlobes += !same;
     }
     for (int k = 0; k < nlobes; ++k) {
-        fn_rgb weight = fn_rgb_scale(lobes[k].weight, lobes[k].pdf);
+        /* weight x pdf: the lobe's expected contribution; the injected fault swaps glass's F and 1 - F */
+        bool swap = integ->fault == FN_FAULT_SWAPPED_FRESNEL && lobes[k].pdf > 0.0f && lobes[k].pdf < 1.0f;
+        fn_rgb weight = fn_rgb_scale(lobes[k].weight, swap ? 1.0f - lobes[k].pdf : lobes[k].pdf);
         float child = throughput * fn_rgb_max(weight);
         if (!(child >= MIN_THROUGHPUT)) {
             continue;
@@ -73,4 +110,7 @@ static fn_rgb whitted_radiance(const fn_integrator *integ, const fn_scene *scene
 
 const fn_integrator_algo fn_integrator_whitted = {
     "whitted", "recursive mirror reflection and Fresnel refraction, raycast's light elsewhere",
-    whitted_radiance, {{0}}, NULL, NULL};
+    whitted_radiance,
+    {{"transparent_shadows", 1.0, 0.0, 1.0, "1: shadow rays pass through smooth glass (as POV-Ray's), 0: it blocks"},
+     {0}},
+    NULL, NULL};
