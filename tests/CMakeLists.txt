@@ -131,3 +131,6 @@ if(VALGRIND_PROGRAM AND NOT FURNACE_SANITIZE AND NOT FURNACE_FUZZ)
            $<TARGET_FILE:furnace-memcheck> ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/valgrind)
   set_tests_properties(valgrind_memcheck PROPERTIES LABELS valgrind TIMEOUT 600)
 endif()
+
+# The furnace scenes with analytic answers are gates as well as unit tests (ctest -L gate).
+set_tests_properties(test_furnace test_analytic PROPERTIES LABELS "unit;gate")
