@@ -61,6 +61,7 @@ add_library(furnace_engine STATIC
   src/accel/grid.c
   src/accel/embree.c
   src/integrators/integrator.c
+  src/integrators/shadow_rays.c
   src/integrators/path.c
   src/integrators/delta_lights.c
   src/integrators/direct.c

@@ -1,15 +1,14 @@
 /* Direct light from point and spot lights, shared by the non-stochastic integrators. */
 #include "delta_lights.h"
+#include "shadow_rays.h"
 
-/* The shadow ray ends this fraction short of the light, as in path.c. */
-#define SHADOW_EPSILON 1e-4f
 
 float fn_shadow_ray_visibility(const void *user, const fn_accel *accel, const fn_surface_point *sp,
                                const fn_light_sample *ls, fn_path_counters *counters)
 {
     (void)user;
     fn_vec3 from = fn_offset_origin(sp, ls->wi);
-    fn_ray shadow = {from, fn_sub(ls->p, from), 0.0f, 1.0f - SHADOW_EPSILON};
+    fn_ray shadow = {from, fn_sub(ls->p, from), 0.0f, 1.0f - FN_SHADOW_EPSILON};
     counters->rays++;
     return fn_accel_any_hit(accel, &shadow) ? 0.0f : 1.0f;
 }

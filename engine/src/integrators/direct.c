@@ -8,30 +8,9 @@
  * expectation it equals `path` with max_depth 1 (a test checks it). max_depth 0 shows emitters only. */
 #include "fn_sampling.h"
 #include "integrator_algo.h"
+#include "shadow_rays.h"
 
-#define SHADOW_EPSILON 1e-4f /* as in path.c */
 
-static float power_heuristic(float f, float g)
-{
-    float f2 = f * f, g2 = g * g;
-    return f2 + g2 > 0.0f ? f2 / (f2 + g2) : 0.0f;
-}
-
-static bool unoccluded(const fn_accel *accel, const fn_surface_point *sp, const fn_light_sample *ls,
-                       fn_path_counters *counters)
-{
-    fn_vec3 from = fn_offset_origin(sp, ls->wi);
-    fn_ray shadow;
-    if (isinf(ls->dist)) {
-        shadow = (fn_ray){from, ls->wi, 0.0f, INFINITY};
-    } else {
-        fn_surface_point light_sp = {ls->p, ls->n, ls->p_error};
-        fn_vec3 to = ls->delta ? ls->p : fn_offset_origin(&light_sp, fn_neg(ls->wi));
-        shadow = (fn_ray){from, fn_sub(to, from), 0.0f, 1.0f - SHADOW_EPSILON};
-    }
-    counters->rays++;
-    return !fn_accel_any_hit(accel, &shadow);
-}
 
 /* Sample light sampling contributes: f L |cos| / pdf, MIS-weighted unless the light is a delta. */
 static fn_rgb light_strategy(const fn_scene *scene, const fn_accel *accel, const fn_surface_point *sp,
@@ -45,10 +24,10 @@ static fn_rgb light_strategy(const fn_scene *scene, const fn_accel *accel, const
         return black;
     }
     fn_rgb f = fn_material_eval(mat, sh, wo, ls.wi);
-    if (fn_rgb_is_black(f) || !unoccluded(accel, sp, &ls, counters)) {
+    if (fn_rgb_is_black(f) || !fn_light_sample_unoccluded(accel, sp, &ls, counters)) {
         return black;
     }
-    float weight = ls.delta ? 1.0f : power_heuristic(ls.pdf, fn_material_pdf(mat, sh, wo, ls.wi));
+    float weight = ls.delta ? 1.0f : fn_power_heuristic(ls.pdf, fn_material_pdf(mat, sh, wo, ls.wi));
     return fn_rgb_scale(fn_rgb_mul(f, ls.li), weight * fabsf(fn_dot(sp->n, ls.wi)) / ls.pdf);
 }
 
@@ -84,7 +63,7 @@ static fn_rgb bsdf_strategy(const fn_scene *scene, const fn_accel *accel, const 
     if (fn_rgb_is_black(le)) {
         return black;
     }
-    float weight = bs.delta ? 1.0f : power_heuristic(bs.pdf, light_pdf);
+    float weight = bs.delta ? 1.0f : fn_power_heuristic(bs.pdf, light_pdf);
     return fn_rgb_scale(fn_rgb_mul(bs.weight, le), weight);
 }
 

@@ -15,10 +15,8 @@
  * and divides by it, so the estimator stays unbiased. Delta lights (point, spot) have no MIS. */
 #include "fn_sampling.h"
 #include "integrator_algo.h"
+#include "shadow_rays.h"
 
-/* The shadow ray stops this fraction short of the light point (pbrt's ShadowEpsilon): both ends
- * are already offset by their error bounds, this keeps the light's own surface out of the test. */
-#define SHADOW_EPSILON 1e-4f
 #define RR_START_DEPTH 3
 
 /* The deliberate errors that scale a colour (fn_fault): albedo 2 % low, emission 1 % high. */
@@ -37,28 +35,6 @@ typedef struct path_variant {
     bool mis;
 } path_variant;
 
-static float power_heuristic(float f, float g)
-{
-    float f2 = f * f, g2 = g * g;
-    return f2 + g2 > 0.0f ? f2 / (f2 + g2) : 0.0f;
-}
-
-/* Whether the segment from the surface point to the light sample is unblocked. */
-static bool unoccluded(const fn_accel *accel, const fn_surface_point *sp, const fn_light_sample *ls,
-                       fn_path_counters *counters)
-{
-    fn_vec3 from = fn_offset_origin(sp, ls->wi);
-    fn_ray shadow;
-    if (isinf(ls->dist)) {
-        shadow = (fn_ray){from, ls->wi, 0.0f, INFINITY};
-    } else {
-        fn_surface_point light_sp = {ls->p, ls->n, ls->p_error};
-        fn_vec3 to = ls->delta ? ls->p : fn_offset_origin(&light_sp, fn_neg(ls->wi));
-        shadow = (fn_ray){from, fn_sub(to, from), 0.0f, 1.0f - SHADOW_EPSILON};
-    }
-    counters->rays++;
-    return !fn_accel_any_hit(accel, &shadow);
-}
 
 /* Next-event estimation at one vertex, MIS-weighted against BSDF sampling when asked. */
 static fn_rgb direct_light(const fn_integrator *integ, const path_variant *v, const fn_scene *scene,
@@ -82,12 +58,12 @@ static fn_rgb direct_light(const fn_integrator *integ, const path_variant *v, co
         /* the pdf holds 1 / |cos theta'|: undoing it drops the emitter's cosine */
         cos_light_fix = 1.0f / fabsf(fn_dot(ls.n, ls.wi));
     }
-    if (!unoccluded(accel, sp, &ls, counters)) {
+    if (!fn_light_sample_unoccluded(accel, sp, &ls, counters)) {
         return black;
     }
     float weight = 1.0f;
     if (v->mis && !ls.delta) {
-        weight = power_heuristic(ls.pdf, fn_material_pdf(mat, sh, wo, ls.wi));
+        weight = fn_power_heuristic(ls.pdf, fn_material_pdf(mat, sh, wo, ls.wi));
     }
     return fn_rgb_scale(fn_rgb_mul(f, ls.li), weight * cos_surface * cos_light_fix / ls.pdf);
 }
@@ -142,7 +118,7 @@ static fn_rgb trace(const fn_integrator *integ, const path_variant *v, const fn_
         if (!fn_rgb_is_black(le)) {
             float w = 1.0f;
             if (!previous_delta && v->nee) {
-                w = v->mis ? power_heuristic(previous_pdf, light_pdf) : 0.0f;
+                w = v->mis ? fn_power_heuristic(previous_pdf, light_pdf) : 0.0f;
             }
             radiance = fn_rgb_add(radiance, fn_rgb_scale(fn_rgb_mul(throughput, le), w));
         }

@@ -21,10 +21,10 @@
  * POV-Ray's do through a clear (filter 1) pigment, so our images equal POV-Ray's reference; with 0
  * glass blocks light like any other surface. */
 #include "delta_lights.h"
+#include "shadow_rays.h"
 #include "integrator_algo.h"
 
 #define MIN_THROUGHPUT 1e-4f
-#define SHADOW_EPSILON 1e-4f
 #define MAX_GLASS_CROSSINGS 64
 #define UC_LAST_LOBE 0x1.fffffep-1f /* the largest float below 1 */
 
@@ -36,7 +36,7 @@ static float glass_shadow_visibility(const void *user, const fn_accel *accel, co
     fn_surface_point from = *sp;
     for (int crossing = 0; crossing < MAX_GLASS_CROSSINGS; ++crossing) {
         fn_vec3 org = fn_offset_origin(&from, ls->wi);
-        fn_ray shadow = {org, fn_sub(ls->p, org), 0.0f, 1.0f - SHADOW_EPSILON};
+        fn_ray shadow = {org, fn_sub(ls->p, org), 0.0f, 1.0f - FN_SHADOW_EPSILON};
         fn_hit hit;
         counters->rays++;
         if (!fn_accel_closest_hit(accel, &shadow, &hit)) {
