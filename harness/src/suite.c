@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "harness.h"
+#include "scene/json_keys.h"
 
 #define HN_SUITE_FORMAT 1
 #define HN_MAX_CASES 4096
@@ -25,20 +26,13 @@ static fn_status bad(parser *p, const char *field, const char *what)
 
 static fn_status check_keys(parser *p, json_t *obj, const char *field, const char *const *allowed)
 {
-    const char *key;
-    json_t *value;
-    json_object_foreach(obj, key, value) {
-        bool known = false;
-        for (const char *const *a = allowed; *a; ++a) {
-            known = known || strcmp(key, *a) == 0;
-        }
-        if (!known) {
-            char buf[512];
-            snprintf(buf, sizeof buf, "%s.%s", field, key);
-            return bad(p, buf, "unknown key");
-        }
+    const char *key = fn_json_unknown_key(obj, allowed);
+    if (!key) {
+        return FN_OK;
     }
-    return FN_OK;
+    char buf[512];
+    snprintf(buf, sizeof buf, "%s.%s", field, key);
+    return bad(p, buf, "unknown key");
 }
 
 /* The value of key in the case, else in the defaults; NULL when neither has it. */

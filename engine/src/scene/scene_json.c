@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "file_hash.h"
+#include "json_keys.h"
 #include "mesh_import.h"
 #include "scene_impl.h"
 #include "scene_json_shapes.h"
@@ -31,20 +32,13 @@ static fn_status bad(loader *ld, const char *field, const char *fmt, const char 
 /* Fails on any key of obj not in the NULL-terminated list. */
 static fn_status check_keys(loader *ld, json_t *obj, const char *field, const char *const *allowed)
 {
-    const char *key;
-    json_t *value;
-    json_object_foreach(obj, key, value) {
-        bool known = false;
-        for (const char *const *a = allowed; *a; ++a) {
-            known = known || strcmp(key, *a) == 0;
-        }
-        if (!known) {
-            char buf[512];
-            snprintf(buf, sizeof buf, "%s.%s", field, key);
-            return bad(ld, buf, "unknown key", NULL);
-        }
+    const char *key = fn_json_unknown_key(obj, allowed);
+    if (!key) {
+        return FN_OK;
     }
-    return FN_OK;
+    char buf[512];
+    snprintf(buf, sizeof buf, "%s.%s", field, key);
+    return bad(ld, buf, "unknown key", NULL);
 }
 
 static fn_status get_object(loader *ld, json_t *parent, const char *key, const char *field, bool required,

@@ -9,6 +9,7 @@
 #include "fn_mesh.h"
 #include "fn_mesh_process.h"
 #include "fn_patch.h"
+#include "json_keys.h"
 #include "scene_json_shapes.h"
 
 static fn_status bad(const fn_shape_source *src, const char *field, const char *what, const char *detail)
@@ -18,20 +19,13 @@ static fn_status bad(const fn_shape_source *src, const char *field, const char *
 
 static fn_status check_keys(const fn_shape_source *src, json_t *obj, const char *field, const char *const *allowed)
 {
-    const char *key;
-    json_t *value;
-    json_object_foreach(obj, key, value) {
-        bool known = false;
-        for (const char *const *a = allowed; *a; ++a) {
-            known = known || strcmp(key, *a) == 0;
-        }
-        if (!known) {
-            char buf[700];
-            snprintf(buf, sizeof buf, "%s.%s", field, key);
-            return bad(src, buf, "unknown key", NULL);
-        }
+    const char *key = fn_json_unknown_key(obj, allowed);
+    if (!key) {
+        return FN_OK;
     }
-    return FN_OK;
+    char buf[700];
+    snprintf(buf, sizeof buf, "%s.%s", field, key);
+    return bad(src, buf, "unknown key", NULL);
 }
 
 static fn_status get_number(const fn_shape_source *src, json_t *obj, const char *field, const char *key,
