@@ -4,6 +4,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -97,6 +98,66 @@ int write_image(const char *path, const char *format, int width, int height, int
     return FN_OIIO_OK;
 }
 
+// OpenEXR 3.1 reads most attribute values by their type, not by the size the file states: a chlist
+// is read up to its empty name, a preview by its own width and height, a box2i as 16 bytes. Where
+// that disagrees with the stated size, OpenEXR goes on reading the header from another place than
+// our walk does (a 1.3 KB file then had OpenEXR allocate a 1.6 GB opaque attribute). So a value
+// of one of those types must fill its stated size exactly. f is at the value and is left there.
+bool value_fits_type(FILE *f, const std::string &name, const std::string &type, uint32_t size, std::string &why)
+{
+    static const struct { const char *type; uint32_t size; } fixed[] = {
+        {"box2i", 16}, {"box2f", 16}, {"v2i", 8}, {"v2f", 8}, {"v2d", 16}, {"v3i", 12}, {"v3f", 12},
+        {"v3d", 24}, {"int", 4}, {"float", 4}, {"double", 8}, {"rational", 8}, {"timecode", 8},
+        {"keycode", 28}, {"chromaticities", 32}, {"m33f", 36}, {"m33d", 72}, {"m44f", 64}, {"m44d", 128},
+        {"compression", 1}, {"lineOrder", 1}, {"envmap", 1}, {"deepImageState", 1}, {"tiledesc", 9}};
+    for (const auto &t : fixed) {
+        if (type == t.type) {
+            if (size != t.size) {
+                why = "EXR header attribute '" + name + "' of type " + type + " has " + std::to_string(size) +
+                      " bytes, not " + std::to_string(t.size);
+                return false;
+            }
+            return true;
+        }
+    }
+    if (type != "chlist" && type != "preview" && type != "stringvector") {
+        return true; // read by the stated size
+    }
+    long start = std::ftell(f);
+    std::vector<unsigned char> v(size);
+    if (std::fread(v.data(), 1, size, f) != size || std::fseek(f, start, SEEK_SET) != 0) {
+        why = "EXR header attribute '" + name + "' is cut off";
+        return false;
+    }
+    auto u32 = [&](size_t k) {
+        return v[k] | (v[k + 1] << 8) | (v[k + 2] << 16) | (static_cast<uint32_t>(v[k + 3]) << 24);
+    };
+    size_t used = 0;
+    bool ok = true;
+    if (type == "chlist") { // entries of name, 0, and 16 bytes; an empty name ends the list
+        while (ok && used < size && v[used] != 0) {
+            while (used < size && v[used] != 0) {
+                used++;
+            }
+            used += 17;
+            ok = used <= size;
+        }
+        ok = ok && used + 1 == size;
+    } else if (type == "preview") { // width, height, then 4 bytes per pixel
+        ok = size >= 8 && static_cast<uint64_t>(u32(0)) * u32(4) * 4 == size - 8;
+    } else { // stringvector: strings of a 32-bit length and their bytes
+        while (ok && used < size) {
+            ok = used + 4 <= size && u32(used) <= size - used - 4;
+            used += ok ? 4 + u32(used) : 0;
+        }
+    }
+    if (!ok) {
+        why = "EXR header attribute '" + name + "' of type " + type + " does not fill its " +
+              std::to_string(size) + " bytes";
+    }
+    return ok;
+}
+
 // OpenEXR allocates each header attribute at the size the file states before it reads the value,
 // so a 1 KB file can make it allocate and clear gigabytes (found by fuzzing). Before OIIO opens a
 // file that starts with the EXR magic number, walk its headers (name, type, 32-bit size, value;
@@ -121,7 +182,7 @@ bool exr_headers_fit(const char *path, std::string &why)
     bool multipart = (magic[5] & 0x10) != 0, tiled = (magic[5] & 0x02) != 0;
     // A scanline image's chunk offset table (8 bytes per chunk) follows the header; OpenEXR
     // allocates and fills it from the dataWindow the header states (a 1.3 KB file took 48 s).
-    int64_t height = 0, width = 0;
+    int64_t height = 0, width = 0, tile_width = 0, tile_height = 0;
     int lines_per_chunk = 1;
     for (int header = 0;; header++) {
         for (int attr = 0;; attr++) {
@@ -155,22 +216,30 @@ bool exr_headers_fit(const char *path, std::string &why)
                       std::to_string(left) + " are left in the file";
                 return false;
             }
+            if (!value_fits_type(f.get(), name, type, size, why)) {
+                return false;
+            }
             if (header == 0 && ((name == "dataWindow" && type == "box2i" && size == 16) ||
-                                (name == "compression" && type == "compression" && size == 1))) {
+                                (name == "compression" && type == "compression" && size == 1) ||
+                                (name == "tiles" && type == "tiledesc" && size == 9))) {
                 unsigned char v[16];
                 if (std::fread(v, 1, size, f.get()) != size) {
                     why = "EXR header attribute '" + name + "' is cut off";
                     return false;
                 }
-                if (size == 1) {
+                auto u32 = [&](int k) {
+                    return v[4 * k] | (v[4 * k + 1] << 8) | (v[4 * k + 2] << 16) |
+                           (static_cast<uint32_t>(v[4 * k + 3]) << 24);
+                };
+                if (size == 9) {
+                    tile_width = u32(0);
+                    tile_height = u32(1);
+                } else if (size == 1) {
                     // NONE, RLE, ZIPS: 1 line; ZIP, PXR24: 16; PIZ, B44, B44A, DWAA: 32; DWAB: 256
                     static const int lines[] = {1, 1, 1, 16, 32, 16, 32, 32, 32, 256};
                     lines_per_chunk = v[0] < 10 ? lines[v[0]] : 1;
                 } else {
-                    auto i32 = [&](int k) {
-                        return static_cast<int32_t>(v[4 * k] | (v[4 * k + 1] << 8) | (v[4 * k + 2] << 16) |
-                                                    (static_cast<uint32_t>(v[4 * k + 3]) << 24));
-                    };
+                    auto i32 = [&](int k) { return static_cast<int32_t>(u32(k)); };
                     width = static_cast<int64_t>(i32(2)) - i32(0) + 1;
                     height = static_cast<int64_t>(i32(3)) - i32(1) + 1;
                 }
@@ -179,14 +248,31 @@ bool exr_headers_fit(const char *path, std::string &why)
             std::fseek(f.get(), static_cast<long>(size), SEEK_CUR);
         }
         if (!multipart) {
-            if (!tiled && width > 0 && height > 0) {
-                int64_t chunks = (height + lines_per_chunk - 1) / lines_per_chunk;
-                long left = end - std::ftell(f.get());
-                if (chunks > left / 8) {
-                    why = "EXR header declares " + std::to_string(height) + " lines in " + std::to_string(chunks) +
-                          " chunks, but the file has only " + std::to_string(left) + " bytes for their offsets";
+            if (width <= 0 || height <= 0) {
+                return true; // OIIO reports the bad data window
+            }
+            long left = end - std::ftell(f.get());
+            int64_t chunks = (height + lines_per_chunk - 1) / lines_per_chunk;
+            if (tiled) {
+                // OpenEXR allocates a buffer of one whole tile per thread before reading any: a
+                // 1.3 KB file declaring 4 x 50331652 tiles asked for 2.4 GB. A tile larger than
+                // both the image and 256 x 256 pixels has no use.
+                double tile_pixels = static_cast<double>(tile_width) * static_cast<double>(tile_height);
+                if (tile_width <= 0 || tile_height <= 0 ||
+                    tile_pixels > std::max(static_cast<double>(width) * static_cast<double>(height), 65536.0)) {
+                    why = "EXR header declares tiles of " + std::to_string(tile_width) + " x " +
+                          std::to_string(tile_height) + " pixels for an image of " + std::to_string(width) +
+                          " x " + std::to_string(height);
                     return false;
                 }
+                // the first level's tiles alone; mipmap and ripmap levels add more
+                chunks = ((width + tile_width - 1) / tile_width) * ((height + tile_height - 1) / tile_height);
+            }
+            if (chunks > left / 8) {
+                why = "EXR header declares " + std::to_string(width) + " x " + std::to_string(height) +
+                      " pixels in " + std::to_string(chunks) + " chunks, but the file has only " +
+                      std::to_string(left) + " bytes for their offsets";
+                return false;
             }
             return true;
         }
