@@ -23,6 +23,7 @@ add_library(furnace_engine STATIC
   src/scene/scene.c
   src/scene/scene_json.c
   src/scene/mesh_import.c
+  src/scene/ply_check.c
   src/scene/file_hash.c
   src/lights/light.c
   src/lights/point.c

@@ -42,6 +42,7 @@ furnace_unit_test(test_implicit)
 furnace_unit_test(test_nonfinite)
 furnace_unit_test(test_atomic_file)
 furnace_unit_test(test_limits)
+furnace_unit_test(test_ply_check)
 
 # Command-line behaviour: exit codes, messages, no partial output.
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_errors.sh

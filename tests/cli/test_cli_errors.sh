@@ -17,7 +17,7 @@ expect 1 "bad-wrong-type.json: camera.fov: expected a number" render "$d/bad-wro
 expect 1 "bad-unknown-key.json: shapes\[0\]\.colour: unknown key" render "$d/bad-unknown-key.json" "${out[@]}"
 expect 1 "bad-missing-mesh.json: shapes\[0\]\.file: cannot open mesh '.*does-not-exist.obj': No such file" \
     render "$d/bad-missing-mesh.json" "${out[@]}"
-expect 1 "bad-unreadable-mesh.json: shapes\[0\]\.file: cannot read mesh '.*garbage.ply'" \
+expect 1 "bad-unreadable-mesh.json: shapes\[0\]\.file: mesh '.*garbage.ply': PLY vertex 0: property 'x' is missing or not a number" \
     render "$d/bad-unreadable-mesh.json" "${out[@]}"
 expect 1 "bad-mesh-no-triangles.json: shapes\[0\]\.file: mesh '.*lines-only.obj' has no triangles" \
     render "$d/bad-mesh-no-triangles.json" "${out[@]}"

@@ -9,15 +9,28 @@
 
 #include "core/atomic_file.h"
 #include "fn_mesh.h"
+#include "scene/ply_check.h"
+
+/* The system's message for a missing file (Assimp's is vague), and a PLY file checked against its
+ * header before Assimp, which crashes on some that disagree with it. */
+static fn_status check_readable(fn_context *ctx, const char *path, const char *what)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        return fn_fail(ctx, FN_ERROR_IO, "cannot open %s '%s': %s", what, path, strerror(errno));
+    }
+    fn_status st = fn_ply_check(ctx, path, NULL, f);
+    fclose(f);
+    return st;
+}
 
 fn_status fn_mesh_read(fn_context *ctx, const char *path, fn_mesh **out)
 {
     *out = NULL;
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        return fn_fail(ctx, FN_ERROR_IO, "cannot open mesh '%s': %s", path, strerror(errno));
+    fn_status checked = check_readable(ctx, path, "mesh");
+    if (checked != FN_OK) {
+        return checked;
     }
-    fclose(f);
     const struct aiScene *ai = aiImportFile(path, aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices);
     if (!ai) {
         return fn_fail(ctx, FN_ERROR_INPUT, "cannot read mesh '%s': %s", path, aiGetErrorString());
@@ -71,11 +84,10 @@ fn_status fn_mesh_read(fn_context *ctx, const char *path, fn_mesh **out)
 fn_status fn_mesh_read_points(fn_context *ctx, const char *path, fn_mesh **out)
 {
     *out = NULL;
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        return fn_fail(ctx, FN_ERROR_IO, "cannot open point set '%s': %s", path, strerror(errno));
+    fn_status checked = check_readable(ctx, path, "point set");
+    if (checked != FN_OK) {
+        return checked;
     }
-    fclose(f);
     /* OBJ meshes repeat a vertex for every face using it; joining identical ones undoes that. No
      * PreTransformVertices: it drops point sets, whose meshes no node references (OBJ and PLY carry
      * no node transforms anyway). */
