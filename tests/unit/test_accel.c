@@ -43,28 +43,37 @@ static void free_soup(soup *s)
     free(s->spheres);
 }
 
-/* Brute force and one other backend built over the same primitives. */
+/* Brute force and the backends under test, built over the same primitives: each ray's brute-force
+ * answer is found once and compared with every backend. */
+#define MAX_BACKENDS 8
 typedef struct pair {
     fn_context *ctx;
-    fn_accel *ref, *acc;
+    fn_accel *ref, *acc[MAX_BACKENDS];
+    const char *names[MAX_BACKENDS];
+    size_t n;
     const fn_prims *prims;
-    const char *name;
 } pair;
 
-static pair pair_open(const fn_prims *prims, const char *name)
+static pair pair_open(const fn_prims *prims, const char *const *names, size_t n)
 {
-    pair p = {fn_context_create(), NULL, NULL, prims, name};
+    assert_true(n <= MAX_BACKENDS);
+    pair p = {.ctx = fn_context_create(), .n = n, .prims = prims};
     assert_int_equal(fn_accel_create(p.ctx, "brute", &p.ref), FN_OK);
-    assert_int_equal(fn_accel_create(p.ctx, name, &p.acc), FN_OK);
     assert_int_equal(fn_accel_build(p.ref, prims), FN_OK);
-    assert_int_equal(fn_accel_build(p.acc, prims), FN_OK);
+    for (size_t k = 0; k < n; ++k) {
+        p.names[k] = names[k];
+        assert_int_equal(fn_accel_create(p.ctx, names[k], &p.acc[k]), FN_OK);
+        assert_int_equal(fn_accel_build(p.acc[k], prims), FN_OK);
+    }
     return p;
 }
 
 static void pair_close(pair *p)
 {
     fn_accel_release(p->ref);
-    fn_accel_release(p->acc);
+    for (size_t k = 0; k < p->n; ++k) {
+        fn_accel_release(p->acc[k]);
+    }
     fn_context_release(p->ctx);
 }
 
@@ -72,31 +81,35 @@ static void pair_close(pair *p)
  * primitive unless another one is hit at exactly that t, and any hit agreeing. Returns the hit. */
 static bool pair_check(const pair *p, const fn_ray *ray, int index)
 {
-    fn_hit a = {0}, b = {0};
+    fn_hit a = {0};
     bool ha = fn_accel_closest_hit(p->ref, ray, &a);
-    bool hb = fn_accel_closest_hit(p->acc, ray, &b);
-    if (ha != hb) {
-        fail_msg("%s: ray %d: brute %s, %s %s", p->name, index, ha ? "hit" : "missed", p->name, hb ? "hit" : "missed");
-    }
-    if (ha) {
-        assert_true(a.t == b.t);
-        if (a.prim != b.prim) {
-            fn_hit c;
-            fn_ray again = *ray;
-            again.tmax = INFINITY;
-            assert_true(fn_prims_intersect(p->prims, b.prim, &again, &c) && c.t == a.t);
-        }
-    }
     assert_int_equal(fn_accel_any_hit(p->ref, ray), ha);
-    assert_int_equal(fn_accel_any_hit(p->acc, ray), ha);
+    for (size_t k = 0; k < p->n; ++k) {
+        const char *name = p->names[k];
+        fn_hit b = {0};
+        bool hb = fn_accel_closest_hit(p->acc[k], ray, &b);
+        if (ha != hb) {
+            fail_msg("%s: ray %d: brute %s, %s %s", name, index, ha ? "hit" : "missed", name, hb ? "hit" : "missed");
+        }
+        if (ha) {
+            assert_true(a.t == b.t);
+            if (a.prim != b.prim) {
+                fn_hit c;
+                fn_ray again = *ray;
+                again.tmax = INFINITY;
+                assert_true(fn_prims_intersect(p->prims, b.prim, &again, &c) && c.t == a.t);
+            }
+        }
+        assert_int_equal(fn_accel_any_hit(p->acc[k], ray), ha);
+    }
     return ha;
 }
 
-/* Compares closest and any hit of `name` against brute force on random rays. */
-static void compare_with_brute(const fn_prims *prims, const char *name, uint64_t seed, int nrays,
-                               double min_hit_fraction)
+/* Compares closest and any hit of the backends `names` against brute force on random rays. */
+static void compare_with_brute(const fn_prims *prims, const char *const *names, size_t n, uint64_t seed,
+                               int nrays, double min_hit_fraction)
 {
-    pair p = pair_open(prims, name);
+    pair p = pair_open(prims, names, n);
     fn_rng r = fn_rng_seeded(seed, 2);
     int hits = 0;
     for (int i = 0; i < nrays; ++i) {
@@ -117,17 +130,16 @@ static void compare_with_brute(const fn_prims *prims, const char *name, uint64_t
 }
 
 static const char *const trees[] = {"bvh", "bvh-median", "bvh-sah", "bvh-wide", "kdtree", "grid"};
+#define NTREES (sizeof trees / sizeof trees[0])
 
 static void test_random_soups(void **state)
 {
     (void)state;
     const uint32_t sizes[] = {1, 2, 5, 37, 1000, 20000};
-    for (size_t t = 0; t < sizeof trees / sizeof trees[0]; ++t) {
-        for (size_t k = 0; k < sizeof sizes / sizeof sizes[0]; ++k) {
-            soup s = make_soup(100 + k, sizes[k], sizes[k] / 50, sizes[k] > 1000 ? 0.3f : 2.0f);
-            compare_with_brute(&s.prims, trees[t], 7 + k, sizes[k] > 1000 ? 2000 : 4000, sizes[k] > 100 ? 0.1 : 0.0);
-            free_soup(&s);
-        }
+    for (size_t k = 0; k < sizeof sizes / sizeof sizes[0]; ++k) {
+        soup s = make_soup(100 + k, sizes[k], sizes[k] / 50, sizes[k] > 1000 ? 0.3f : 2.0f);
+        compare_with_brute(&s.prims, trees, NTREES, 7 + k, sizes[k] > 1000 ? 2000 : 4000, sizes[k] > 100 ? 0.1 : 0.0);
+        free_soup(&s);
     }
 }
 
@@ -163,10 +175,8 @@ static void test_soups_with_surfaces(void **state)
     s.prims.surfaces = surfaces;
     s.prims.nsurfaces = 5;
     fn_prims only = {NULL, 0, NULL, 0, surfaces, 5};
-    for (size_t t = 0; t < sizeof trees / sizeof trees[0]; ++t) {
-        compare_with_brute(&s.prims, trees[t], 31, 500, 0.1);
-        compare_with_brute(&only, trees[t], 32, 500, 0.02);
-    }
+    compare_with_brute(&s.prims, trees, NTREES, 31, 500, 0.1);
+    compare_with_brute(&only, trees, NTREES, 32, 500, 0.02);
     /* the surfaces take part: some rays' nearest hits are on them */
     fn_accel *a = NULL;
     assert_int_equal(fn_accel_create(ctx, "bvh", &a), FN_OK);
@@ -228,7 +238,7 @@ static void test_coincident_triangles(void **state)
     assert_int_equal(st.max_leaf_prims, 300);
     fn_accel_release(a);
     fn_context_release(ctx);
-    compare_with_brute(&p, "bvh", 3, 500, 0.0);
+    compare_with_brute(&p, (const char *const[]){"bvh"}, 1, 3, 500, 0.0);
 }
 
 static void test_unknown_name_and_stats(void **state)
@@ -285,10 +295,10 @@ static soup make_sphere_mesh(uint32_t rings)
 /* Rays aimed exactly at shared vertices and edge midpoints of a closed mesh, from outside and from
  * the centre: closest hit must agree with brute force (a watertight mesh may still leak at an edge
  * with Moller-Trumbore, but then it leaks for brute force too). */
-static void check_edges_and_vertices(const char *name)
+static void check_edges_and_vertices(void)
 {
     soup s = make_sphere_mesh(24);
-    pair p = pair_open(&s.prims, name);
+    pair p = pair_open(&s.prims, trees, NTREES);
     fn_rng r = fn_rng_seeded(77, 3);
     for (uint32_t i = 0; i < s.prims.ntriangles; ++i) {
         const fn_triangle *t = &s.tris[i];
@@ -306,10 +316,10 @@ static void check_edges_and_vertices(const char *name)
 }
 
 /* Rays that start exactly on a triangle (t = 0 is outside the open interval) in random directions. */
-static void check_rays_from_surfaces(const char *name)
+static void check_rays_from_surfaces(void)
 {
     soup s = make_soup(31, 3000, 20, 0.5f);
-    pair p = pair_open(&s.prims, name);
+    pair p = pair_open(&s.prims, trees, NTREES);
     fn_rng r = fn_rng_seeded(5, 9);
     for (int i = 0; i < 3000; ++i) {
         const fn_triangle *t = &s.tris[(uint32_t)i % s.prims.ntriangles];
@@ -356,11 +366,11 @@ static void scale_soup(soup *s, float k)
 }
 
 /* A soup scaled by k, with compare_with_brute's rays scaled the same way. */
-static void compare_scaled(const char *name, float k)
+static void compare_scaled(float k)
 {
     soup s = make_soup(61, 4000, 40, 0.8f);
     scale_soup(&s, k);
-    pair p = pair_open(&s.prims, name);
+    pair p = pair_open(&s.prims, trees, NTREES);
     fn_rng r = fn_rng_seeded(8, 8);
     int hits = 0;
     for (int i = 0; i < 3000; ++i) {
@@ -375,36 +385,28 @@ static void compare_scaled(const char *name, float k)
 static void test_shared_edges_and_vertices(void **state)
 {
     (void)state;
-    for (size_t t = 0; t < sizeof trees / sizeof trees[0]; ++t) {
-        check_edges_and_vertices(trees[t]);
-    }
+    check_edges_and_vertices();
 }
 
 static void test_rays_from_surfaces(void **state)
 {
     (void)state;
-    for (size_t t = 0; t < sizeof trees / sizeof trees[0]; ++t) {
-        check_rays_from_surfaces(trees[t]);
-    }
+    check_rays_from_surfaces();
 }
 
 static void test_awkward_triangles(void **state)
 {
     (void)state;
-    for (size_t t = 0; t < sizeof trees / sizeof trees[0]; ++t) {
-        soup s = make_awkward(44);
-        compare_with_brute(&s.prims, trees[t], 45, 3000, 0.05);
-        free_soup(&s);
-    }
+    soup s = make_awkward(44);
+    compare_with_brute(&s.prims, trees, NTREES, 45, 3000, 0.05);
+    free_soup(&s);
 }
 
 static void test_tiny_and_huge_coordinates(void **state)
 {
     (void)state;
-    for (size_t t = 0; t < sizeof trees / sizeof trees[0]; ++t) {
-        compare_scaled(trees[t], 1e-6f);
-        compare_scaled(trees[t], 1e6f);
-    }
+    compare_scaled(1e-6f);
+    compare_scaled(1e6f);
 }
 
 static void test_one_triangle(void **state)
@@ -426,7 +428,7 @@ static void test_one_triangle(void **state)
         assert_false(fn_accel_any_hit(a, &ray));
         fn_accel_release(a);
         fn_context_release(ctx);
-        compare_with_brute(&p, trees[t], 12, 500, 0.0);
+        compare_with_brute(&p, &trees[t], 1, 12, 500, 0.0);
     }
 }
 
