@@ -5,6 +5,9 @@
 # when a target finds a crash, hang, leak or sanitizer report; the input is left in
 # BUILD_DIR/artifacts/. The corpus grows in BUILD_DIR/corpus/ and is reused by later runs.
 # FUZZ_TARGETS="fuzz_scene fuzz_exr" picks targets. Longer runs: docs/fuzzing.md.
+# FUZZ_SEED=S, for CI: libFuzzer's seed S, a fresh corpus of the seeds only, and a fixed number of
+# inputs per target (below), SECONDS bounding each target as well. Repeatable only in part: the
+# corpus grows with coverage inside Assimp and OpenEXR, which varies (docs/fuzzing.md).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 seconds=${1:-25}
@@ -29,6 +32,9 @@ seed() { # seed TARGET FILES...
     done
 }
 shopt -s nullglob
+if [[ -n ${FUZZ_SEED:-} ]]; then
+    rm -rf "$dir/corpus" "$dir/artifacts"
+fi
 seed fuzz_scene "$root"/scenes/*.json "$root"/tests/data/*.json "$root"/tests/fuzz/regressions/fuzz_scene/*
 seed fuzz_mesh_obj "$root"/scenes/meshes/*.obj "$root"/tests/data/meshes/*.obj "$models"/OBJ/*.obj \
      "$models"/invalid/*.obj "$root"/tests/fuzz/regressions/fuzz_mesh_obj/*
@@ -36,6 +42,8 @@ seed fuzz_mesh_ply "$root"/tests/data/meshes/*.ply "$models"/PLY/*.ply "$models"
      "$root"/tests/fuzz/regressions/fuzz_mesh_ply/*
 seed fuzz_exr "$root"/tests/fuzz/seeds/exr/* "$root"/tests/fuzz/regressions/fuzz_exr/*
 
+# Inputs per target in a reproducible run: about 20 s each on the 2-core CI machine.
+declare -A ci_runs=([fuzz_scene]=5000 [fuzz_mesh_obj]=250 [fuzz_mesh_ply]=8000 [fuzz_exr]=1000)
 mkdir -p "$dir/artifacts" "$dir/tmp"
 # Full stacks at malloc, so that tests/fuzz/lsan.supp can match leaks inside Assimp's importers.
 export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1:fast_unwind_on_malloc=0
@@ -47,9 +55,15 @@ for t in $targets; do
     if [[ -f $root/tests/fuzz/$t.dict ]]; then
         dict=(-dict="$root/tests/fuzz/$t.dict")
     fi
-    echo "== fuzz $t for ${seconds} s"
+    bound=(-max_total_time="$seconds")
+    if [[ -n ${FUZZ_SEED:-} ]]; then
+        bound+=(-seed="$FUZZ_SEED" -runs="${ci_runs[$t]}")
+        echo "== fuzz $t: seed $FUZZ_SEED, ${ci_runs[$t]} inputs, at most ${seconds} s"
+    else
+        echo "== fuzz $t for ${seconds} s"
+    fi
     # -timeout: an input taking longer is a hang; -rss_limit_mb: more memory is a finding too.
-    if ! TMPDIR="$dir/tmp" "$dir/fuzz/$t" "$dir/corpus/$t" "${dict[@]}" -max_total_time="$seconds" \
+    if ! TMPDIR="$dir/tmp" "$dir/fuzz/$t" "$dir/corpus/$t" "${dict[@]}" "${bound[@]}" \
             -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
             -artifact_prefix="$dir/artifacts/$t-" >"$dir/$t.log" 2>&1; then
         failed+=("$t")

@@ -3,7 +3,8 @@
 #   build/ci-release  Release, warnings as errors
 #   build/ci-asan     Debug with AddressSanitizer + UndefinedBehaviorSanitizer, warnings as errors
 # The release build's tests include a Valgrind memcheck pass; then the two builds' images are
-# compared (ci/determinism.sh), and the fuzz targets get a short run (ci/fuzz.sh, about 2 min).
+# compared (ci/determinism.sh), and the fuzz targets get a short run (ci/fuzz.sh, about 2 min
+# after the clang build).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -23,5 +24,5 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 echo "== determinism: 1 vs 2 threads, release vs debug"
 bash ci/determinism.sh build/ci-release build/ci-asan
 
-echo "== fuzzing (clang, libFuzzer): 25 s per target"
-bash ci/fuzz.sh 25 build/ci-fuzz
+echo "== fuzzing (clang, libFuzzer): a reproducible run, at most 60 s per target"
+FUZZ_SEED=1 bash ci/fuzz.sh 60 build/ci-fuzz

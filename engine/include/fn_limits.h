@@ -5,6 +5,7 @@
 #ifndef FN_LIMITS_H
 #define FN_LIMITS_H
 
+#include <stddef.h>
 #include <stdint.h>
 #include "fn_context.h"
 
@@ -17,6 +18,10 @@ typedef struct fn_memory_estimate {
 
 /* Bytes of physical memory (sysconf), or 0 when the system does not say. */
 uint64_t fn_memory_physical(void);
+
+/* The most bytes an image read (as float pixels) may take: the machine's memory, since a small
+ * file may declare a huge image. SIZE_MAX when the system does not say. */
+size_t fn_memory_image_limit(void);
 
 fn_memory_estimate fn_render_memory_estimate(uint32_t width, uint32_t height, uint64_t primitives);
 

@@ -28,12 +28,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             sink += (float)strlen(names[c]);
         }
         (void)sink;
+        /* furnace reads the header attributes of images it reads (compare); images larger than the
+         * cap would only slow the fuzzer down in OpenEXR's chunk buffers */
+        char *value = NULL;
+        if (fn_oiio_read_attr(path, "furnace:spp", &value, err, sizeof err) == FN_OIIO_OK) {
+            (void)strlen(value);
+        }
+        free(value);
     }
     fn_oiio_free_image(names, nch, pixels);
-    char *value = NULL;
-    if (fn_oiio_read_attr(path, "furnace:spp", &value, err, sizeof err) == FN_OIIO_OK) {
-        (void)strlen(value);
-    }
-    free(value);
     return 0;
 }

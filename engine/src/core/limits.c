@@ -16,6 +16,12 @@ uint64_t fn_memory_physical(void)
     return pages > 0 && page > 0 ? (uint64_t)pages * (uint64_t)page : 0;
 }
 
+size_t fn_memory_image_limit(void)
+{
+    uint64_t bytes = fn_memory_physical();
+    return bytes && bytes < SIZE_MAX ? (size_t)bytes : SIZE_MAX;
+}
+
 fn_memory_estimate fn_render_memory_estimate(uint32_t width, uint32_t height, uint64_t primitives)
 {
     uint64_t pixels = (uint64_t)width * height; /* < 2^64 / 56 for 32-bit sizes */

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "core/atomic_file.h"
+#include "fn_limits.h"
 #include "image/oiio_bridge.h"
 
 #define IMAGE_ERROR_MAX 512
@@ -85,7 +86,8 @@ fn_status fn_image_read_exr(fn_context *ctx, const char *path, fn_image **out)
     char **names = NULL;
     float *pixels = NULL;
     char err[IMAGE_ERROR_MAX] = "";
-    if (fn_oiio_read(path, &w, &h, &nch, &names, &pixels, err, sizeof err) != FN_OIIO_OK) {
+    if (fn_oiio_read_limited(path, fn_memory_image_limit(), &w, &h, &nch, &names, &pixels, err, sizeof err) !=
+        FN_OIIO_OK) {
         return fn_fail(ctx, FN_ERROR_IO, "cannot read image '%s': %s", path, err);
     }
     int mc[3], vc[3], nvar = 0;

@@ -163,7 +163,7 @@ bool value_fits_type(FILE *f, const std::string &name, const std::string &type, 
 // file that starts with the EXR magic number, walk its headers (name, type, 32-bit size, value;
 // an empty name ends a header; a multi-part file ends with an empty header) and require every
 // size to fit in what is left of the file. Other files go to OIIO unchecked.
-bool exr_headers_fit(const char *path, std::string &why)
+bool exr_headers_fit(const char *path, size_t max_bytes, std::string &why)
 {
     std::unique_ptr<FILE, int (*)(FILE *)> f(std::fopen(path, "rb"), std::fclose);
     if (!f) {
@@ -251,6 +251,15 @@ bool exr_headers_fit(const char *path, std::string &why)
             if (width <= 0 || height <= 0) {
                 return true; // OIIO reports the bad data window
             }
+            // OpenEXR allocates and clears a buffer of whole chunks (up to 256 lines) at open,
+            // so a 1.2 KB file of 7602180 x 5 pixels took over 10 s under ASan: the image, or its
+            // first chunk when that is larger, in one float channel must fit the read's limit.
+            double pixels = static_cast<double>(width) * static_cast<double>(std::max<int64_t>(height, lines_per_chunk));
+            if (pixels * sizeof(float) > static_cast<double>(max_bytes)) {
+                why = "EXR image of " + std::to_string(width) + " x " + std::to_string(height) +
+                      " pixels needs more than the limit of " + std::to_string(max_bytes) + " bytes";
+                return false;
+            }
             long left = end - std::ftell(f.get());
             int64_t chunks = (height + lines_per_chunk - 1) / lines_per_chunk;
             if (tiled) {
@@ -300,7 +309,7 @@ int read_image(const char *path, size_t max_bytes, int *width, int *height, int 
                float **pixels_out, char *err, size_t errlen)
 {
     std::string why;
-    if (!exr_headers_fit(path, why)) {
+    if (!exr_headers_fit(path, max_bytes, why)) {
         set_error(err, errlen, why);
         return FN_OIIO_ERROR;
     }
@@ -361,7 +370,7 @@ int read_image(const char *path, size_t max_bytes, int *width, int *height, int 
 int read_attr(const char *path, const char *name, char **value_out, char *err, size_t errlen)
 {
     std::string why;
-    if (!exr_headers_fit(path, why)) {
+    if (!exr_headers_fit(path, SIZE_MAX, why)) {
         set_error(err, errlen, why);
         return FN_OIIO_ERROR;
     }

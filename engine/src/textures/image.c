@@ -3,6 +3,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "fn_limits.h"
 #include "image/oiio_bridge.h"
 #include "texture_kind.h"
 
@@ -24,7 +25,8 @@ static fn_status image_init(fn_context *ctx, fn_texture *tex, const fn_texture_d
     char **names = NULL;
     float *pixels = NULL;
     char err[512] = "";
-    if (fn_oiio_read(desc->file, &w, &h, &nc, &names, &pixels, err, sizeof err) != FN_OIIO_OK) {
+    if (fn_oiio_read_limited(desc->file, fn_memory_image_limit(), &w, &h, &nc, &names, &pixels, err, sizeof err) !=
+        FN_OIIO_OK) {
         return fn_fail(ctx, FN_ERROR_IO, "%s: cannot read texture: %s", desc->file, err);
     }
     if (w <= 0 || h <= 0 || nc <= 0) {
