@@ -63,6 +63,7 @@ add_library(furnace_engine STATIC
   src/accel/embree.c
   src/integrators/integrator.c
   src/integrators/shadow_rays.c
+  src/integrators/surface_hit.c
   src/integrators/path.c
   src/integrators/delta_lights.c
   src/integrators/direct.c

@@ -8,6 +8,7 @@
  * expectation it equals `path` with max_depth 1 (a test checks it). max_depth 0 shows emitters only. */
 #include "fn_sampling.h"
 #include "integrator_algo.h"
+#include "surface_hit.h"
 #include "shadow_rays.h"
 
 
@@ -70,23 +71,18 @@ static fn_rgb bsdf_strategy(const fn_scene *scene, const fn_accel *accel, const 
 static fn_rgb direct_radiance(const fn_integrator *integ, const fn_scene *scene, const fn_accel *accel,
                               const fn_ray *ray, fn_rng *rng, fn_path_counters *counters)
 {
-    fn_hit hit;
-    counters->rays++;
-    if (!fn_accel_closest_hit(accel, ray, &hit)) {
+    fn_surface_hit s;
+    if (!fn_trace_to_surface(scene, accel, ray, counters, &s)) {
         return fn_scene_environment(scene, ray->dir);
     }
-    fn_surface_point sp = fn_prims_surface_point(fn_scene_prims(scene), ray, &hit);
-    fn_shading sh = fn_scene_shading(scene, &hit, &sp);
-    const fn_material *mat = fn_scene_prim_material(scene, hit.prim);
-    fn_vec3 wo = fn_neg(fn_normalize(ray->dir));
-    fn_rgb radiance = fn_material_emitted(mat, sp.n, wo);
+    fn_rgb radiance = s.emitted;
     if (integ->max_depth == 0) {
         return radiance;
     }
-    if (!fn_material_is_specular(mat)) {
-        radiance = fn_rgb_add(radiance, light_strategy(scene, accel, &sp, &sh, mat, wo, rng, counters));
+    if (!fn_material_is_specular(s.mat)) {
+        radiance = fn_rgb_add(radiance, light_strategy(scene, accel, &s.sp, &s.sh, s.mat, s.wo, rng, counters));
     }
-    return fn_rgb_add(radiance, bsdf_strategy(scene, accel, &sp, &sh, mat, wo, rng, counters));
+    return fn_rgb_add(radiance, bsdf_strategy(scene, accel, &s.sp, &s.sh, s.mat, s.wo, rng, counters));
 }
 
 const fn_integrator_algo fn_integrator_direct = {

@@ -5,25 +5,21 @@
  * seen directly. Uses no random numbers, so every sample of a pixel differs only by its position. */
 #include "delta_lights.h"
 #include "integrator_algo.h"
+#include "surface_hit.h"
 
 static fn_rgb raycast_radiance(const fn_integrator *integ, const fn_scene *scene, const fn_accel *accel,
                                const fn_ray *ray, fn_rng *rng, fn_path_counters *counters)
 {
     (void)rng;
-    fn_hit hit;
-    counters->rays++;
-    if (!fn_accel_closest_hit(accel, ray, &hit)) {
+    fn_surface_hit s;
+    if (!fn_trace_to_surface(scene, accel, ray, counters, &s)) {
         return fn_scene_environment(scene, ray->dir);
     }
-    fn_surface_point sp = fn_prims_surface_point(fn_scene_prims(scene), ray, &hit);
-    fn_shading sh = fn_scene_shading(scene, &hit, &sp);
-    const fn_material *mat = fn_scene_prim_material(scene, hit.prim);
-    fn_vec3 wo = fn_neg(fn_normalize(ray->dir));
-    fn_rgb le = fn_material_emitted(mat, sp.n, wo);
+    fn_rgb le = s.emitted;
     if (integ->max_depth == 0) {
         return le;
     }
-    fn_rgb direct = fn_delta_lights_direct(scene, accel, &sp, &sh, mat, wo, fn_shadow_ray_visibility, NULL, counters);
+    fn_rgb direct = fn_delta_lights_direct(scene, accel, &s.sp, &s.sh, s.mat, s.wo, fn_shadow_ray_visibility, NULL, counters);
     return fn_rgb_add(le, direct);
 }
 

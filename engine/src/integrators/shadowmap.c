@@ -24,6 +24,7 @@
 
 #include "delta_lights.h"
 #include "integrator_algo.h"
+#include "surface_hit.h"
 
 #define MAX_SPOT_MAP_DEGREES 120.0
 /* The spot map's field of view exceeds the cone by this factor, so PCF taps at the cone's edge
@@ -340,20 +341,15 @@ static fn_rgb shadowmap_radiance(const fn_integrator *integ, const fn_scene *sce
                                  const fn_ray *ray, fn_rng *rng, fn_path_counters *counters)
 {
     (void)rng;
-    fn_hit hit;
-    counters->rays++;
-    if (!fn_accel_closest_hit(accel, ray, &hit)) {
+    fn_surface_hit s;
+    if (!fn_trace_to_surface(scene, accel, ray, counters, &s)) {
         return fn_scene_environment(scene, ray->dir);
     }
-    fn_surface_point sp = fn_prims_surface_point(fn_scene_prims(scene), ray, &hit);
-    fn_shading sh = fn_scene_shading(scene, &hit, &sp);
-    const fn_material *mat = fn_scene_prim_material(scene, hit.prim);
-    fn_vec3 wo = fn_neg(fn_normalize(ray->dir));
-    fn_rgb le = fn_material_emitted(mat, sp.n, wo);
+    fn_rgb le = s.emitted;
     if (integ->max_depth == 0) {
         return le;
     }
-    fn_rgb direct = fn_delta_lights_direct(scene, accel, &sp, &sh, mat, wo, map_visibility, integ->state, counters);
+    fn_rgb direct = fn_delta_lights_direct(scene, accel, &s.sp, &s.sh, s.mat, s.wo, map_visibility, integ->state, counters);
     return fn_rgb_add(le, direct);
 }
 

@@ -23,6 +23,7 @@
 #include "delta_lights.h"
 #include "shadow_rays.h"
 #include "integrator_algo.h"
+#include "surface_hit.h"
 
 #define MIN_THROUGHPUT 1e-4f
 #define MAX_GLASS_CROSSINGS 64
@@ -54,22 +55,17 @@ static float glass_shadow_visibility(const void *user, const fn_accel *accel, co
 static fn_rgb trace(const fn_integrator *integ, const fn_scene *scene, const fn_accel *accel, const fn_ray *ray,
                     uint32_t depth, float throughput, fn_path_counters *counters)
 {
-    fn_hit hit;
-    counters->rays++;
-    if (!fn_accel_closest_hit(accel, ray, &hit)) {
+    fn_surface_hit s;
+    if (!fn_trace_to_surface(scene, accel, ray, counters, &s)) {
         return fn_scene_environment(scene, ray->dir);
     }
-    fn_surface_point sp = fn_prims_surface_point(fn_scene_prims(scene), ray, &hit);
-    fn_shading sh = fn_scene_shading(scene, &hit, &sp);
-    const fn_material *mat = fn_scene_prim_material(scene, hit.prim);
-    fn_vec3 wo = fn_neg(fn_normalize(ray->dir));
-    fn_rgb radiance = fn_material_emitted(mat, sp.n, wo);
+    fn_rgb radiance = s.emitted;
     if (depth >= integ->max_depth) {
         return radiance;
     }
-    if (!fn_material_is_specular(mat)) {
+    if (!fn_material_is_specular(s.mat)) {
         bool through_glass = integ->params[0] != 0.0;
-        fn_rgb direct = fn_delta_lights_direct(scene, accel, &sp, &sh, mat, wo,
+        fn_rgb direct = fn_delta_lights_direct(scene, accel, &s.sp, &s.sh, s.mat, s.wo,
                                                through_glass ? glass_shadow_visibility : fn_shadow_ray_visibility,
                                                scene, counters);
         if (integ->fault == FN_FAULT_ALBEDO_LOW) {
@@ -79,10 +75,10 @@ static fn_rgb trace(const fn_integrator *integ, const fn_scene *scene, const fn_
     }
     fn_bsdf_sample lobes[2];
     int nlobes = 0;
-    if (fn_material_sample(mat, &sh, wo, 0.0f, 0.5f, 0.5f, &lobes[0])) {
+    if (fn_material_sample(s.mat, &s.sh, s.wo, 0.0f, 0.5f, 0.5f, &lobes[0])) {
         nlobes = 1;
     }
-    if (fn_material_sample(mat, &sh, wo, UC_LAST_LOBE, 0.5f, 0.5f, &lobes[nlobes])) {
+    if (fn_material_sample(s.mat, &s.sh, s.wo, UC_LAST_LOBE, 0.5f, 0.5f, &lobes[nlobes])) {
         bool same = nlobes == 1 && fn_dot(lobes[0].wi, lobes[1].wi) > 1.0f - 1e-6f;
         nlobes += !same;
     }
@@ -94,7 +90,7 @@ static fn_rgb trace(const fn_integrator *integ, const fn_scene *scene, const fn_
         if (!(child >= MIN_THROUGHPUT)) {
             continue;
         }
-        fn_ray next = {fn_offset_origin(&sp, lobes[k].wi), lobes[k].wi, 0.0f, INFINITY};
+        fn_ray next = {fn_offset_origin(&s.sp, lobes[k].wi), lobes[k].wi, 0.0f, INFINITY};
         fn_rgb li = trace(integ, scene, accel, &next, depth + 1, child, counters);
         radiance = fn_rgb_add(radiance, fn_rgb_mul(weight, li));
     }
