@@ -11,30 +11,7 @@
 #include "fn_geometry.h"
 #include "fn_rng.h"
 #include "fn_sampling.h"
-
-#define assert_near(a, b, tol)                                                                     \
-    do {                                                                                           \
-        double a_ = (a), b_ = (b), t_ = (tol);                                                     \
-        if (!(fabs(a_ - b_) <= t_)) {                                                              \
-            fail_msg("%s = %.9g, expected %s = %.9g (tolerance %.3g)", #a, a_, #b, b_, t_);        \
-        }                                                                                          \
-    } while (0)
-
-#define assert_feq(a, b)                                                                           \
-    do {                                                                                           \
-        float a_ = (a), b_ = (b);                                                                  \
-        if (!(a_ == b_)) {                                                                         \
-            fail_msg("%s = %.9g, expected exactly %s = %.9g", #a, (double)a_, #b, (double)b_);     \
-        }                                                                                          \
-    } while (0)
-
-#define assert_v3_near(a, b, tol)                                                                  \
-    do {                                                                                           \
-        fn_vec3 va_ = (a), vb_ = (b);                                                              \
-        assert_near(va_.x, vb_.x, tol);                                                            \
-        assert_near(va_.y, vb_.y, tol);                                                            \
-        assert_near(va_.z, vb_.z, tol);                                                            \
-    } while (0)
+#include "test_asserts.h"
 
 static fn_ray make_ray(fn_vec3 o, fn_vec3 d, float tmin, float tmax) { return (fn_ray){o, d, tmin, tmax}; }
 
