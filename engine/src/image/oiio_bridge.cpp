@@ -184,6 +184,14 @@ bool exr_headers_fit(const char *path, size_t max_bytes, std::string &why)
     // allocates and fills it from the dataWindow the header states (a 1.3 KB file took 48 s).
     int64_t height = 0, width = 0, tile_width = 0, tile_height = 0;
     int lines_per_chunk = 1;
+    // OpenEXR fills a missing attribute with its default (a 64 x 64 data window), which our walk
+    // would not see: the first header must have every attribute the format requires.
+    struct { const char *name, *type; bool seen; } required[] = {
+        {"channels", "chlist", false},        {"compression", "compression", false},
+        {"dataWindow", "box2i", false},       {"displayWindow", "box2i", false},
+        {"lineOrder", "lineOrder", false},    {"pixelAspectRatio", "float", false},
+        {"screenWindowCenter", "v2f", false}, {"screenWindowWidth", "float", false},
+        {"tiles", "tiledesc", !tiled}};
     for (int header = 0;; header++) {
         for (int attr = 0;; attr++) {
             std::string name, type;
@@ -219,6 +227,11 @@ bool exr_headers_fit(const char *path, size_t max_bytes, std::string &why)
             if (!value_fits_type(f.get(), name, type, size, why)) {
                 return false;
             }
+            if (header == 0) {
+                for (auto &r : required) {
+                    r.seen = r.seen || (name == r.name && type == r.type);
+                }
+            }
             if (header == 0 && ((name == "dataWindow" && type == "box2i" && size == 16) ||
                                 (name == "compression" && type == "compression" && size == 1) ||
                                 (name == "tiles" && type == "tiledesc" && size == 9))) {
@@ -246,6 +259,14 @@ bool exr_headers_fit(const char *path, size_t max_bytes, std::string &why)
                 continue;
             }
             std::fseek(f.get(), static_cast<long>(size), SEEK_CUR);
+        }
+        if (header == 0) {
+            for (const auto &r : required) {
+                if (!r.seen) {
+                    why = std::string("EXR header has no attribute '") + r.name + "' of type " + r.type;
+                    return false;
+                }
+            }
         }
         if (!multipart) {
             if (width <= 0 || height <= 0) {
