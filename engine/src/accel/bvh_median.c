@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "bvh_binary.h"
+#include "select_kth.h"
 
 
 
@@ -24,37 +25,9 @@ typedef struct builder {
 
 static float centroid_on(const builder *b, uint32_t prim, int axis) { return fn_vget(b->centroid[prim], axis); }
 
-/* Hoare-partition quickselect: afterwards ids[k] has the k-th smallest key and ids[lo..k) <= it. */
-static void select_kth(const builder *b, uint32_t *ids, uint32_t lo, uint32_t hi, uint32_t k, int axis)
-{
-    while (hi - lo > 1) {
-        /* The lower middle: Hoare's scheme needs a pivot that is not the last element. */
-        float pivot = centroid_on(b, ids[lo + (hi - lo - 1) / 2], axis);
-        uint32_t i = lo, j = hi - 1;
-        for (;;) {
-            while (centroid_on(b, ids[i], axis) < pivot) {
-                i++;
-            }
-            while (centroid_on(b, ids[j], axis) > pivot) {
-                j--;
-            }
-            if (i >= j) {
-                break;
-            }
-            uint32_t t = ids[i];
-            ids[i] = ids[j];
-            ids[j] = t;
-            i++;
-            j--;
-        }
-        /* ids[lo..j] <= pivot <= ids[j+1..hi) */
-        if (k <= j) {
-            hi = j + 1;
-        } else {
-            lo = j + 1;
-        }
-    }
-}
+static inline float centroid_key(const builder *b, const uint32_t *id, int axis) { return centroid_on(b, *id, axis); }
+
+FN_DEFINE_SELECT_KTH(select_kth, uint32_t, const builder *, centroid_key)
 
 static uint32_t build_node(builder *b, uint32_t first, uint32_t count, uint32_t depth)
 {

@@ -8,6 +8,7 @@
 #include <emmintrin.h>
 
 #include "bvh_sah_build.h"
+#include "select_kth.h"
 
 /* A primitive's box and index, moved along by the partitions so that every pass over a node's
  * primitives reads memory in order. */
@@ -221,36 +222,13 @@ static sah_split find_split(builder *b, uint32_t first, uint32_t count, const sa
     return best;
 }
 
-/* Hoare-partition quickselect: afterwards refs[k] has the k-th smallest key and refs[lo..k) <= it. */
-static void select_kth(sah_ref *refs, uint32_t lo, uint32_t hi, uint32_t k, int axis)
+static inline float ref_key(const void *unused, const sah_ref *r, int a)
 {
-    while (hi - lo > 1) {
-        /* The lower middle: Hoare's scheme needs a pivot that is not the last element. */
-        float pivot = key_of(&refs[lo + (hi - lo - 1) / 2], axis);
-        uint32_t i = lo, j = hi - 1;
-        for (;;) {
-            while (key_of(&refs[i], axis) < pivot) {
-                i++;
-            }
-            while (key_of(&refs[j], axis) > pivot) {
-                j--;
-            }
-            if (i >= j) {
-                break;
-            }
-            sah_ref t = refs[i];
-            refs[i] = refs[j];
-            refs[j] = t;
-            i++;
-            j--;
-        }
-        if (k <= j) {
-            hi = j + 1;
-        } else {
-            lo = j + 1;
-        }
-    }
+    (void)unused;
+    return key_of(r, a);
 }
+
+FN_DEFINE_SELECT_KTH(select_kth_refs, sah_ref, const void *, ref_key)
 
 static uint32_t build_node(builder *b, uint32_t first, uint32_t count, const sah_bounds *bounds, uint32_t depth)
 {
@@ -315,7 +293,7 @@ static uint32_t build_node(builder *b, uint32_t first, uint32_t count, const sah
             }
         }
         nleft = count / 2;
-        select_kth(refs, first, first + count, first + nleft, axis);
+        select_kth_refs(NULL, refs, first, first + count, first + nleft, axis);
         range_bounds(b, first, nleft, &left);
         range_bounds(b, first + nleft, count - nleft, &right);
     }
