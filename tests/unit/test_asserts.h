@@ -29,4 +29,13 @@
         assert_near(va_.z, vb_.z, tol);                                                            \
     } while (0)
 
+/* cmocka 1.1 compares floats only in single precision. */
+#define assert_close(a, b, eps)                                                                    \
+    do {                                                                                           \
+        double a_ = (a), b_ = (b);                                                                 \
+        if (!(fabs(a_ - b_) <= (eps))) {                                                           \
+            fail_msg("%s = %.17g, expected %.17g", #a, a_, b_);                                   \
+        }                                                                                          \
+    } while (0)
+
 #endif

@@ -20,26 +20,8 @@
 #include "fn_reference.h"
 #include "fn_rng.h"
 #include "image/oiio_bridge.h"
-
-#define assert_close(a, b, eps)                                                                    \
-    do {                                                                                           \
-        double a_ = (a), b_ = (b);                                                                 \
-        if (!(fabs(a_ - b_) <= (eps))) {                                                           \
-            fail_msg("%s = %.17g, expected %.17g", #a, a_, b_);                                   \
-        }                                                                                          \
-    } while (0)
-
-static int setup_context(void **state)
-{
-    *state = fn_context_create();
-    return *state ? 0 : -1;
-}
-
-static int teardown_context(void **state)
-{
-    fn_context_release(*state);
-    return 0;
-}
+#include "test_asserts.h"
+#include "test_context.h"
 
 static fn_image *constant_image(fn_context *ctx, uint32_t w, uint32_t h, float value, float variance,
                                 bool has_variance)

@@ -17,29 +17,10 @@
 
 #include "fn_film.h"
 #include "image/oiio_bridge.h"
+#include "test_asserts.h"
+#include "test_context.h"
 
 #define PATH_MAX_LEN 1024
-
-/* cmocka 1.1 compares floats only in single precision. */
-#define assert_close(a, b, eps)                                                                    \
-    do {                                                                                           \
-        double a_ = (a), b_ = (b);                                                                 \
-        if (!(fabs(a_ - b_) <= (eps))) {                                                           \
-            fail_msg("%s = %.17g, expected %.17g", #a, a_, b_);                                   \
-        }                                                                                          \
-    } while (0)
-
-static int setup_context(void **state)
-{
-    *state = fn_context_create();
-    return *state ? 0 : -1;
-}
-
-static int teardown_context(void **state)
-{
-    fn_context_release(*state);
-    return 0;
-}
 
 static fn_film *make_film(fn_context *ctx, uint32_t w, uint32_t h)
 {

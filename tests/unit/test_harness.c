@@ -14,14 +14,7 @@
 
 #include "fn_rng.h"
 #include "harness.h"
-
-#define assert_close(a, b, eps)                                                                    \
-    do {                                                                                           \
-        double a_ = (a), b_ = (b);                                                                 \
-        if (!(fabs(a_ - b_) <= (eps))) {                                                           \
-            fail_msg("%s = %.17g, expected %.17g", #a, a_, b_);                                   \
-        }                                                                                          \
-    } while (0)
+#include "test_asserts.h"
 
 static void test_fit_exact_line(void **state)
 {
