@@ -103,14 +103,10 @@ int cmd_bench(int argc, char **argv)
         case OPT_JSON: json = optarg; break;
         case OPT_QUIET: quiet = true; break;
         case OPT_HELP: cmd_bench_usage(stdout); return EXIT_OK;
-        default:
-            fprintf(stderr, "furnace bench: unknown option or missing value: %s\n", argv[optind - 1]);
-            cmd_bench_usage(stderr);
-            return EXIT_USAGE;
+        default: return cli_unknown_option("bench", argv, optind, cmd_bench_usage);
         }
         if (!ok) {
-            fprintf(stderr, "furnace bench: invalid value '%s' for %s\n", optarg, argv[optind - 1]);
-            return EXIT_USAGE;
+            return cli_invalid_value("bench", argv, optind, optarg);
         }
     }
     if (optind != argc) {

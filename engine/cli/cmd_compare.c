@@ -114,10 +114,7 @@ static int parse_options(int argc, char **argv, compare_options *o)
         case OPT_STALE: o->allow_stale = true; break;
         case OPT_QUIET: o->quiet = true; break;
         case OPT_HELP: cmd_compare_usage(stdout); return EXIT_OK;
-        default:
-            fprintf(stderr, "furnace compare: unknown option or missing value: %s\n", argv[optind - 1]);
-            cmd_compare_usage(stderr);
-            return EXIT_USAGE;
+        default: return cli_unknown_option("compare", argv, optind, cmd_compare_usage);
         }
         if (target && (!parse_number(optarg, target) || *target < 0.0)) {
             fprintf(stderr, "furnace compare: invalid value '%s' for %s (want a number >= 0)\n", optarg, flag);

@@ -73,14 +73,10 @@ int cmd_export(int argc, char **argv)
         case OPT_THREADS: ok = parse_u32(optarg, 1, &s.threads) && s.threads <= 1024; break;
         case OPT_SUPER: ok = parse_u32(optarg, 1, &s.supersample) && s.supersample <= 64; break;
         case OPT_HELP: cmd_export_usage(stdout); return EXIT_OK;
-        default:
-            fprintf(stderr, "furnace export: unknown option or missing value: %s\n", argv[optind - 1]);
-            cmd_export_usage(stderr);
-            return EXIT_USAGE;
+        default: return cli_unknown_option("export", argv, optind, cmd_export_usage);
         }
         if (!ok) {
-            fprintf(stderr, "furnace export: invalid value '%s' for %s\n", optarg, argv[optind - 1]);
-            return EXIT_USAGE;
+            return cli_invalid_value("export", argv, optind, optarg);
         }
     }
     if (optind != argc - 1 || !to || !output) {

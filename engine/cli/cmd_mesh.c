@@ -124,14 +124,10 @@ int cmd_mesh(int argc, char **argv)
         case OPT_TESS: ok = parse_u32(optarg, 1, 1024, &tessellation); break;
         case OPT_QUIET: quiet = true; break;
         case OPT_HELP: cmd_mesh_usage(stdout); return EXIT_OK;
-        default:
-            fprintf(stderr, "furnace mesh: unknown option or missing value: %s\n", argv[optind - 1]);
-            cmd_mesh_usage(stderr);
-            return EXIT_USAGE;
+        default: return cli_unknown_option("mesh", argv, optind, cmd_mesh_usage);
         }
         if (!ok) {
-            fprintf(stderr, "furnace mesh: invalid value '%s' for %s\n", optarg, argv[optind - 2]);
-            return EXIT_USAGE;
+            return cli_invalid_value("mesh", argv, optind, optarg);
         }
     }
     if (optind != argc - 2) {

@@ -433,14 +433,10 @@ int cmd_refs(int argc, char **argv)
         case OPT_COMBINE: o.combine_only = true; break;
         case OPT_CHECK: o.check = true; break;
         case OPT_HELP: cmd_refs_usage(stdout); return EXIT_OK;
-        default:
-            fprintf(stderr, "furnace refs: unknown option or missing value: %s\n", argv[optind - 1]);
-            cmd_refs_usage(stderr);
-            return EXIT_USAGE;
+        default: return cli_unknown_option("refs", argv, optind, cmd_refs_usage);
         }
         if (!ok) {
-            fprintf(stderr, "furnace refs: invalid value '%s' for %s\n", optarg, argv[optind - 1]);
-            return EXIT_USAGE;
+            return cli_invalid_value("refs", argv, optind, optarg);
         }
     }
     if (optind >= argc) {

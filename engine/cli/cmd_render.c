@@ -217,14 +217,10 @@ static int parse_options(int argc, char **argv, render_options *o)
             break;
         }
         case OPT_HELP: cmd_render_usage(stdout); return EXIT_OK;
-        default:
-            fprintf(stderr, "furnace render: unknown option or missing value: %s\n", argv[optind - 1]);
-            cmd_render_usage(stderr);
-            return EXIT_USAGE;
+        default: return cli_unknown_option("render", argv, optind, cmd_render_usage);
         }
         if (!ok) {
-            fprintf(stderr, "furnace render: invalid value '%s' for %s\n", optarg, argv[optind - 1]);
-            return EXIT_USAGE;
+            return cli_invalid_value("render", argv, optind, optarg);
         }
     }
     if (optind != argc - 1) {

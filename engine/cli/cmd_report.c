@@ -32,10 +32,7 @@ int cmd_report(int argc, char **argv)
         case OPT_HISTORY: history = optarg; break;
         case OPT_NO_HISTORY: history = NULL; break;
         case OPT_HELP: cmd_report_usage(stdout); return EXIT_OK;
-        default:
-            fprintf(stderr, "furnace report: unknown option or missing value: %s\n", argv[optind - 1]);
-            cmd_report_usage(stderr);
-            return EXIT_USAGE;
+        default: return cli_unknown_option("report", argv, optind, cmd_report_usage);
         }
     }
     if (optind != argc - 1) {

@@ -100,10 +100,7 @@ static int parse_options(int argc, char **argv, trace_options *o)
         case OPT_ANY: o->any_hit = true; break;
         case OPT_QUIET: o->quiet = true; break;
         case OPT_HELP: cmd_trace_usage(stdout); return EXIT_OK;
-        default:
-            fprintf(stderr, "furnace trace: unknown option or missing value: %s\n", argv[optind - 1]);
-            cmd_trace_usage(stderr);
-            return EXIT_USAGE;
+        default: return cli_unknown_option("trace", argv, optind, cmd_trace_usage);
         }
     }
     if (optind != argc - 1) {

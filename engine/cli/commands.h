@@ -17,6 +17,11 @@ typedef struct fn_command {
     void (*usage)(FILE *out);
 } fn_command;
 
+/* getopt_long's rejections, with the option as the user wrote it: prints "furnace CMD: ..." (and
+ * the usage for an unknown option) and returns EXIT_USAGE. next and value: getopt's optind and optarg. */
+int cli_unknown_option(const char *cmd, char **argv, int next, void (*usage)(FILE *out));
+int cli_invalid_value(const char *cmd, char **argv, int next, const char *value);
+
 int cmd_render(int argc, char **argv);
 void cmd_render_usage(FILE *out);
 int cmd_bench(int argc, char **argv);

@@ -57,7 +57,8 @@ expect 1 "unknown integrator 'bdpt'" render "$d/good-small.json" --integrator bd
 expect 1 "cannot write '$work/no-such-dir/out.exr'" render "$d/good-small.json" -o "$work/no-such-dir/out.exr" --quiet
 # Usage errors.
 expect 2 "unknown option" render "$d/good-small.json" --bogus
-expect 2 "invalid value 'many'" render "$d/good-small.json" --spp many
+expect 2 "invalid value 'many' for --spp$" render "$d/good-small.json" --spp many
+expect 2 "invalid value 'many' for --spp$" render "$d/good-small.json" --spp=many
 expect 2 "expected exactly one scene file" render
 expect 2 "unknown command 'paint'" paint
 expect 2 "usage: furnace" 
