@@ -22,7 +22,7 @@ static const bad_case bad_cases[] = {
     {"bad-wrong-type.json", FN_ERROR_INPUT, ": camera.fov: expected a number", NULL},
     {"bad-unknown-key.json", FN_ERROR_INPUT, ": shapes[0].colour: unknown key", NULL},
     {"bad-missing-mesh.json", FN_ERROR_IO, ": shapes[0].file: cannot open mesh", NULL},
-    {"bad-unreadable-mesh.json", FN_ERROR_INPUT, ": shapes[0].file: cannot read mesh", NULL},
+    {"bad-unreadable-mesh.json", FN_ERROR_INPUT, ": shapes[0].file: mesh '", "garbage.ply': PLY vertex 0: property 'x' is missing or not a number"},
     {"bad-mesh-no-triangles.json", FN_ERROR_INPUT, ": shapes[0].file: mesh", "lines-only.obj' has no triangles"},
     {"bad-mesh-nan.json", FN_ERROR_INPUT, ": shapes[0].file: mesh",
      "nan-vertex.obj': vertex 0 of mesh 0 is not finite"},
