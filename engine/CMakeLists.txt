@@ -105,9 +105,9 @@ add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c cli/cmd_trace
 target_link_libraries(furnace PRIVATE furnace_engine furnace_harness)
 target_include_directories(furnace PRIVATE cli)
 set_target_properties(furnace PROPERTIES LINKER_LANGUAGE CXX RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-# Renders split over MPI ranks (docs/distributed.md): only this file sees MPI.
+# Renders and suites split over MPI ranks (docs/distributed.md): only these files see MPI.
 if(FURNACE_MPI)
-  target_sources(furnace PRIVATE cli/mpi_render.c)
+  target_sources(furnace PRIVATE cli/mpi_render.c cli/mpi_suite.c)
   target_compile_definitions(furnace PRIVATE FURNACE_MPI)
   target_link_libraries(furnace PRIVATE MPI::MPI_C)
 endif()

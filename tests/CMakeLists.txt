@@ -85,6 +85,10 @@ if(FURNACE_MPI)
            $<TARGET_FILE:furnace> ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/mpi_render
            ${MPIEXEC_EXECUTABLE})
   set_tests_properties(mpi_render PROPERTIES LABELS mpi TIMEOUT 600)
+  add_test(NAME mpi_suite COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_mpi_suite.sh
+           $<TARGET_FILE:furnace> ${CMAKE_CURRENT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/mpi_suite
+           ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(mpi_suite PROPERTIES LABELS mpi TIMEOUT 600)
 endif()
 add_test(NAME cli_geometry COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_geometry.sh
          $<TARGET_FILE:furnace> ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_SOURCE_DIR}/data

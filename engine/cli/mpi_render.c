@@ -20,8 +20,15 @@ bool mpi_launched(void)
 
 bool mpi_start(int *argc, char ***argv, mpi_ranks *out)
 {
-    if (MPI_Init(argc, argv) != MPI_SUCCESS) {
-        fprintf(stderr, "furnace render: MPI could not start\n");
+    /* FUNNELED: other threads (OpenMP's, a suite's case thread) never call MPI */
+    int provided = MPI_THREAD_SINGLE;
+    if (MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) {
+        fprintf(stderr, "furnace: MPI could not start\n");
+        return false;
+    }
+    if (provided < MPI_THREAD_FUNNELED) {
+        fprintf(stderr, "furnace: this MPI does not allow threads (MPI_THREAD_FUNNELED)\n");
+        MPI_Finalize();
         return false;
     }
     /* errors come back as codes, so a failure is reported by us, naming the rank */

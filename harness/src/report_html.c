@@ -335,7 +335,7 @@ static void summary_table(report *r)
     hn_buf_printf(h, "<h2>Cases</h2>\n<table>\n<tr><th>case</th><th>result</th><th>size</th><th>spp</th><th>RMSE</th>"
                      "<th>relMSE</th><th>slope &plusmn; se</th><th>z accepted</th><th>mean rel. var.</th>"
                      "<th>efficiency</th><th>load s</th><th>build s</th><th>render s</th><th>Msamples/s</th>"
-                     "<th>Mrays/s</th><th>1&rarr;all threads</th><th>trend</th></tr>\n");
+                     "<th>Mrays/s</th><th>1&rarr;all threads</th><th>ran on</th><th>wall s</th><th>trend</th></tr>\n");
     size_t i;
     json_t *c;
     json_array_foreach(json_object_get(r->results, "cases"), i, c) {
@@ -373,6 +373,18 @@ static void summary_table(report *r)
                       (long long)json_integer_value(json_object_get(c, "height")),
                       num(json_array_get(spp, json_array_size(spp) ? json_array_size(spp) - 1 : 0)));
         for (int j = 0; j < 12; ++j) hn_buf_printf(h, "<td>%s</td>", b[j]);
+        /* Where the case ran (the host, and the MPI rank) and its wall time, from load to result. */
+        const json_t *ex = json_object_get(c, "execution");
+        fmt_num(b[12], 64, num(json_object_get(ex, "wall_s")), "%.2f");
+        hn_buf_printf(h, "<td class=\"l\">");
+        if (json_is_object(ex)) {
+            hn_buf_html(h, str(ex, "host"));
+            hn_buf_printf(h, " (rank %lld)%s", (long long)json_integer_value(json_object_get(ex, "rank")),
+                          json_is_true(json_object_get(ex, "resumed")) ? ", earlier run" : "");
+        } else {
+            hn_buf_printf(h, "&ndash;");
+        }
+        hn_buf_printf(h, "</td><td>%s</td>", b[12]);
         /* Regressions against the history. */
         hn_buf_printf(h, "<td class=\"l\">");
         const json_t *t = r->trends ? json_object_get(r->trends, str(c, "name")) : NULL;
@@ -495,7 +507,17 @@ fn_status fn_report_write(fn_context *ctx, const char *run_dir, const char *hist
     hn_buf_printf(h, "</p>\n<p>Started %s; %zu cases, %zu failed; wall time %.1f s. Suite file ", str(r.results, "started"),
                   ncases, nfailed, num(json_object_get(r.results, "wall_seconds")));
     hn_buf_html(h, str(r.results, "suite_file"));
-    hn_buf_printf(h, "; machine-readable results: <a href=\"results.json\">results.json</a>.</p>\n");
+    hn_buf_printf(h, "; machine-readable results: <a href=\"results.json\">results.json</a>.");
+    if (json_is_string(json_object_get(r.results, "workers"))) {
+        hn_buf_printf(h, " Cases ran on ");
+        hn_buf_html(h, str(r.results, "workers"));
+        hn_buf_printf(h, ".");
+    }
+    long long resumed = (long long)json_integer_value(json_object_get(r.results, "resumed_cases"));
+    if (resumed > 0) {
+        hn_buf_printf(h, " %lld of the cases were complete from an earlier run in this folder (--resume).", resumed);
+    }
+    hn_buf_printf(h, "</p>\n");
     hn_buf_printf(h, "%s", load_check_script);
     if (st == FN_OK) {
         summary_table(&r);

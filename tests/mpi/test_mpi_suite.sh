@@ -1,0 +1,117 @@
+#!/usr/bin/env bash
+# mpirun -np N furnace suite on a small suite (tests/data/suites/mpi.json, six cases of unequal
+# cost): the results over 2 ranks equal those over 1 and those of the one-process command (metrics
+# with the timing and host fields removed, PNG and EXR bytes); cases go out longest first and the
+# report names the rank and host of each; a rank killed in the middle of a case ends the job with a
+# message naming it and the case, and leaves no results.json, report or history; a rerun with
+# --resume keeps the finished cases and gives the same results. An error in a case ends the run
+# with the case named.
+# usage: test_mpi_suite.sh FURNACE DATA_DIR WORK_DIR MPIEXEC
+set -u
+furnace=$1 data=$2 work=$3 mpiexec=$4
+rm -rf "$work" && mkdir -p "$work"
+source "$(dirname "${BASH_SOURCE[0]}")/../cli/lib.sh"
+# As in test_mpi_render.sh: under ASan the ranks check addresses and undefined behaviour, not leaks
+# (Open MPI's plugins keep allocations LeakSanitizer cannot name); the harness code they run is
+# leak-checked by cli_suite and test_harness.
+export ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0
+suite=$data/suites/mpi.json
+mpirun=("$mpiexec" --oversubscribe)
+[[ $(id -u) -eq 0 ]] && mpirun+=(--allow-run-as-root)
+
+# What may differ between runs: times, hosts, ranks, dates, and what depends on them.
+strip='del(.run_id, .started, .wall_seconds, .provenance, .workers, .suite_file, .resumed_cases)
+       | .cases[] |= del(.timing, .execution, .scaling, .convergence.seconds, .final.efficiency)'
+stripped() { jq -S "$strip" "$1/results.json"; }
+# same_exr A B: byte for byte but for the capDate header value (the date OpenImageIO writes: its name, type,
+# size and 19 characters lie within 64 bytes of the name); idiff would take a second per file.
+same_exr() {
+    [[ $(stat -c %s "$1") -eq $(stat -c %s "$2") ]] || return 1
+    local at
+    at=$(grep -boa capDate "$1" | head -1 | cut -d: -f1)
+    [[ -n $at ]] || { cmp -s "$1" "$2"; return; }
+    cmp -l "$1" "$2" | awk -v lo="$at" '$1 <= lo || $1 > lo + 64 { bad = 1 } END { exit bad }'
+}
+# same_run A B: equal stripped results, the same image files, PNGs and EXRs byte for byte
+same_run() {
+    local a=$1 b=$2 f
+    cmp -s <(stripped "$a") <(stripped "$b") || { echo "results differ: $(diff <(stripped "$a") <(stripped "$b") | head -20)"; return 1; }
+    for f in $(cd "$a" && find cases references -name '*.png' -o -name '*.exr' | sort); do
+        case $f in
+        *.png) cmp -s "$a/$f" "$b/$f" || { echo "$f differs"; return 1; } ;;
+        *.exr) same_exr "$a/$f" "$b/$f" || { echo "$f differs"; return 1; } ;;
+        esac
+    done
+    [[ $(cd "$a" && find cases references -type f | wc -l) -eq $(cd "$b" && find cases references -type f | wc -l) ]]
+}
+
+"$furnace" suite "$suite" --out "$work/plain" --no-history --quiet >/dev/null 2>"$work/plain.err"
+check "one process: exit 0: $(cat "$work/plain.err")" test $? -eq 0
+ncases=$(jq '.cases | length' "$work/plain/results.json")
+check "the suite has 6 cases" test "$ncases" = 6
+
+for n in 1 2; do
+    log=$("${mpirun[@]}" -np $n "$furnace" suite "$suite" --out "$work/np$n" --history "$work/np$n.sqlite" 2>&1)
+    code=$?
+    check "np $n: exit 0 (got $code): $log" test $code -eq 0
+    check "np $n: results equal to one process's" same_run "$work/plain" "$work/np$n"
+    check "np $n: one report" test -s "$work/np$n/index.html"
+    check "np $n: one history entry with every case" test \
+        "$(sqlite3 "$work/np$n.sqlite" 'select count(*) from runs; select count(*) from case_results' | tr '\n' ' ')" = "1 6 "
+    # longest first: pixels x samples, so the 32-spp case with thread scaling goes out first
+    check "np $n: the costliest case goes out first: $log" grep -q '^\[case 1 of 6\] big:cornell-box/path/bvh: rank 0 ' <<<"$log"
+    check "np $n: every case says its host and wall time" test \
+        "$(jq '[.cases[] | select((.execution.host | length) > 0 and .execution.wall_s > 0)] | length' "$work/np$n/results.json")" = 6
+done
+# the comparison can fail: another seed gives other results
+sed 's/"seed": 3,/"seed": 4,/' "$suite" >"$work/seed4.json"
+sed -i 's#\.\./\.\./\.\./scenes#'"$(cd "$data/../../scenes" && pwd)"'#g' "$work/seed4.json"
+"$furnace" suite "$work/seed4.json" --out "$work/seed4" --no-history --quiet >/dev/null 2>&1
+check "the comparison tells another seed apart" bash -c "! cmp -s <(jq -S '$strip | .cases[].final' '$work/plain/results.json') \
+    <(jq -S '$strip | .cases[].final' '$work/seed4/results.json')"
+check "np 2: both ranks ran cases" test "$(jq '[.cases[].execution.rank] | unique | length' "$work/np2/results.json")" = 2
+check "np 2: the report names each case's rank" grep -q '(rank 1)' "$work/np2/index.html"
+check "np 2: results say who ran the run" grep -q '"workers": "2 MPI ranks' "$work/np2/results.json"
+
+# Rank 1 is killed (SIGKILL) when handed its second case.
+log=$("${mpirun[@]}" -np 2 "$furnace" suite "$suite" --out "$work/kill" --history "$work/kill.sqlite" \
+      --test-signal KILL:1@1 2>&1)
+code=$?
+check "killed rank: job fails (exit $code)" test $code -ne 0
+check "killed rank: mpirun names rank 1 and the signal: $log" grep -Eq "rank 1 .*exited on signal 9" <<<"$log"
+check "killed rank: rank 0 names the case rank 1 was running: $log" \
+    grep -Eq "Rank 1 \([^)]+\) was running case '[^']+'" <<<"$log"
+check "killed rank: no results.json" test ! -e "$work/kill/results.json"
+check "killed rank: no report" test ! -e "$work/kill/index.html"
+check "killed rank: no history entry" bash -c "[[ ! -e '$work/kill.sqlite' ]] || \
+    [[ \$(sqlite3 '$work/kill.sqlite' 'select count(*) from runs') = 0 ]]"
+complete=$(ls "$work"/kill/cases/*/result.json 2>/dev/null | wc -l)
+check "killed rank: some cases complete ($complete), not all" test "$complete" -ge 1 -a "$complete" -lt 6
+
+log=$("${mpirun[@]}" -np 2 "$furnace" suite "$suite" --out "$work/kill" --history "$work/kill.sqlite" --resume 2>&1)
+code=$?
+check "rerun with --resume: exit 0 (got $code): $log" test $code -eq 0
+check "rerun kept the $complete complete cases: $log" grep -q "^resumed: $complete of 6 cases" <<<"$log"
+check "rerun counts them in results.json" test "$(jq .resumed_cases "$work/kill/results.json")" = "$complete"
+check "resumed run equals one process's" same_run "$work/plain" "$work/kill"
+check "resumed run: one history entry" test "$(sqlite3 "$work/kill.sqlite" 'select count(*) from runs')" = 1
+
+# The one-process command resumes too; a case whose result does not match is run again.
+log=$("$furnace" suite "$suite" --out "$work/np2" --no-history --resume 2>&1)
+check "one process --resume of a complete run keeps all 6: $log" grep -q '^resumed: 6 of 6 cases' <<<"$log"
+# (another key: as if the case's definition, scene or build had changed; an image missing: incomplete)
+jq '.key = "0000"' "$work/np2/cases/001/result.json" >"$work/key.json" && mv "$work/key.json" "$work/np2/cases/001/result.json"
+rm "$work/np2/cases/002/zmap.png"
+log=$("$furnace" suite "$suite" --out "$work/np2" --no-history --resume 2>&1)
+check "a result of another key, or with an image missing, is not kept: $log" grep -q '^resumed: 4 of 6 cases' <<<"$log"
+check "and those cases are run again, equal" same_run "$work/plain" "$work/np2"
+
+# An error in a case (an unknown integrator) ends the run naming the case; nothing is written.
+jq '.cases += [{"name": "bad", "integrators": ["teleport"]}]' "$suite" >"$work/bad.json"
+sed -i 's#\.\./\.\./\.\./scenes#'"$(cd "$data/../../scenes" && pwd)"'#g' "$work/bad.json"
+log=$("${mpirun[@]}" -np 2 "$furnace" suite "$work/bad.json" --out "$work/bad" --no-history --quiet 2>&1)
+code=$?
+check "a failing case: exit 1 (got $code)" test $code -ne 0
+check "a failing case is named with its rank: $log" grep -Eq "case 'bad:cornell-box/teleport/bvh'.*teleport.*on rank [01]" <<<"$log"
+check "a failing case: no results.json" test ! -e "$work/bad/results.json"
+finish
