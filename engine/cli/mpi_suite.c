@@ -5,6 +5,7 @@
 #define _GNU_SOURCE /* nanosleep */
 #include "mpi_suite.h"
 
+#include <errno.h>
 #include <inttypes.h>
 #include <mpi.h>
 #include <omp.h>
@@ -164,12 +165,51 @@ static void test_hook(const mpi_suite_test *test, int rank, long finished)
     }
 }
 
+/* Who a rank is: rank 0 gathers these to name ranks and to watch the processes it can see. */
+typedef struct rank_id {
+    char host[MPI_MAX_PROCESSOR_NAME];
+    char pid_namespace[64]; /* "pid:[INODE]": equal host and namespace make process ids comparable */
+    int64_t pid;
+} rank_id;
+
+static void who_am_i(const mpi_ranks *me, rank_id *id)
+{
+    memset(id, 0, sizeof *id);
+    snprintf(id->host, sizeof id->host, "%s", me->host);
+    ssize_t n = readlink("/proc/self/ns/pid", id->pid_namespace, sizeof id->pid_namespace - 1);
+    id->pid_namespace[n > 0 ? n : 0] = '\0';
+    id->pid = (int64_t)getpid();
+}
+
+/* Whether a process rank 0 can see has ended (gone, or a zombie its parent has not reaped yet). */
+static bool process_gone(int64_t pid)
+{
+    if (kill((pid_t)pid, 0) != 0) {
+        return errno == ESRCH;
+    }
+    char path[64], line[512];
+    snprintf(path, sizeof path, "/proc/%" PRId64 "/stat", pid);
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        return errno == ENOENT;
+    }
+    bool zombie = false;
+    if (fgets(line, sizeof line, f)) {
+        const char *paren = strrchr(line, ')'); /* the command name may hold spaces and parentheses */
+        zombie = paren && (paren[1] == ' ') && (paren[2] == 'Z' || paren[2] == 'X');
+    }
+    fclose(f);
+    return zombie;
+}
+
 /* What rank 0 knows about each rank. */
 typedef struct rank_slot {
     long job; /* the case it runs, -1: none */
     double since;
     long finished;
     bool stopped; /* told there are no more cases */
+    bool watched; /* on rank 0's host and process namespace: its process can be watched */
+    int64_t pid;
     char host[MPI_MAX_PROCESSOR_NAME];
 } rank_slot;
 
@@ -295,6 +335,30 @@ static _Noreturn void interrupted(const scheduler *s)
     end_now();
 }
 
+/* A rank on this host that died: mpirun would end the job a second later with SIGTERM, which may
+ * come too close to its SIGKILL for a message; say here which case the rank was running. */
+static void watch_ranks(const scheduler *s)
+{
+    for (int r = 1; r < s->nranks; r++) {
+        const rank_slot *slot = &s->slots[r];
+        if (!slot->watched || !process_gone(slot->pid)) {
+            continue;
+        }
+        if (slot->job >= 0) {
+            fprintf(stderr, "furnace suite: rank %d (%s) died while running case '%s' (for %.1f s; its process %" PRId64
+                            " is gone).", r, slot->host, fn_suite_case_name(s->session, (size_t)slot->job),
+                    now_seconds() - slot->since, slot->pid);
+        } else {
+            fprintf(stderr, "furnace suite: rank %d (%s) died (its process %" PRId64 " is gone).", r, slot->host,
+                    slot->pid);
+        }
+        fprintf(stderr, " Nothing of the run is written (no results.json, report or history entry); %zu of %zu cases "
+                        "are complete in %s/cases: rerun with --resume to keep them.\n",
+                s->resumed + s->received, s->ncases, s->opt->out_dir);
+        end_now();
+    }
+}
+
 static bool any_running(const scheduler *s)
 {
     for (int r = 0; r < s->nranks; r++) {
@@ -341,9 +405,14 @@ static int schedule(scheduler *s, const char *suite_path)
     }
     s->t_start = now_seconds();
     for (int r = 0; r < s->nranks; r++) assign(s, r);
+    double watched = 0.0;
     while (any_running(s)) {
         if (caught_signal) {
             interrupted(s);
+        }
+        if (now_seconds() - watched > 0.01) {
+            watch_ranks(s);
+            watched = now_seconds();
         }
         bool busy = false;
         char *result = NULL, *error = NULL;
@@ -510,19 +579,23 @@ int mpi_suite_main(int *argc, char ***argv, const char *suite_path, const fn_sui
     if (me.rank == 0) {
         scheduler s = {.ctx = ctx, .session = session, .opt = &o, .test = test, .local = &thread, .nranks = me.nranks};
         s.slots = calloc((size_t)me.nranks, sizeof *s.slots);
-        char *names = calloc((size_t)me.nranks, MPI_MAX_PROCESSOR_NAME);
-        char mine[MPI_MAX_PROCESSOR_NAME] = "";
-        snprintf(mine, sizeof mine, "%s", me.host);
-        MPI_Gather(mine, MPI_MAX_PROCESSOR_NAME, MPI_CHAR, names, MPI_MAX_PROCESSOR_NAME, MPI_CHAR, 0, MPI_COMM_WORLD);
-        if (!s.slots || !names) {
+        rank_id mine, *ids = calloc((size_t)me.nranks, sizeof *ids);
+        who_am_i(&me, &mine);
+        /* bytes: every rank is the same build on the same architecture (see "Several hosts") */
+        MPI_Gather(&mine, (int)sizeof mine, MPI_BYTE, ids, (int)sizeof mine, MPI_BYTE, 0, MPI_COMM_WORLD);
+        if (!s.slots || !ids) {
             fprintf(stderr, "furnace suite: out of memory\n");
             end_now();
         }
         for (int r = 0; r < me.nranks; r++) {
-            s.slots[r].job = -1;
-            snprintf(s.slots[r].host, sizeof s.slots[r].host, "%s", names + (size_t)r * MPI_MAX_PROCESSOR_NAME);
+            rank_slot *slot = &s.slots[r];
+            slot->job = -1;
+            slot->pid = ids[r].pid;
+            snprintf(slot->host, sizeof slot->host, "%s", ids[r].host);
+            slot->watched = r > 0 && mine.pid_namespace[0] && strcmp(ids[r].host, mine.host) == 0 &&
+                            strcmp(ids[r].pid_namespace, mine.pid_namespace) == 0;
         }
-        free(names);
+        free(ids);
         code = schedule(&s, suite_path);
         for (int r = 1; r < me.nranks; r++) {
             MPI_Send(&code, 1, MPI_INT, r, TAG_DONE, MPI_COMM_WORLD);
@@ -531,9 +604,9 @@ int mpi_suite_main(int *argc, char ***argv, const char *suite_path, const fn_sui
         free(s.slots);
         free(s.error);
     } else {
-        char mine[MPI_MAX_PROCESSOR_NAME] = "";
-        snprintf(mine, sizeof mine, "%s", me.host);
-        MPI_Gather(mine, MPI_MAX_PROCESSOR_NAME, MPI_CHAR, NULL, 0, MPI_CHAR, 0, MPI_COMM_WORLD);
+        rank_id mine;
+        who_am_i(&me, &mine);
+        MPI_Gather(&mine, (int)sizeof mine, MPI_BYTE, NULL, 0, MPI_BYTE, 0, MPI_COMM_WORLD);
         code = work(session, &thread, &me, test);
     }
     case_thread_stop(&thread);

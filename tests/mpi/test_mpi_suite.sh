@@ -4,7 +4,7 @@
 # with the timing and host fields removed, PNG and EXR bytes); cases go out longest first and the
 # report names the rank and host of each; a rank killed in the middle of a case ends the job with a
 # message naming it and the case, and leaves no results.json, report or history; a rerun with
-# --resume keeps the finished cases and gives the same results. An error in a case ends the run
+# --resume keeps the finished cases (counted) and gives the same results. An error in a case ends the run
 # with the case named.
 # usage: test_mpi_suite.sh FURNACE DATA_DIR WORK_DIR MPIEXEC
 set -u
@@ -23,6 +23,7 @@ mpirun=("$mpiexec" --oversubscribe)
 strip='del(.run_id, .started, .wall_seconds, .provenance, .workers, .suite_file, .resumed_cases)
        | .cases[] |= del(.timing, .execution, .scaling, .convergence.seconds, .final.efficiency)'
 stripped() { jq -S "$strip" "$1/results.json"; }
+case_strip='.result | del(.timing, .execution, .scaling, .convergence.seconds, .final.efficiency)'
 # same_exr A B: byte for byte but for the capDate header value (the date OpenImageIO writes: its name, type,
 # size and 19 characters lie within 64 bytes of the name); idiff would take a second per file.
 same_exr() {
@@ -32,10 +33,14 @@ same_exr() {
     [[ -n $at ]] || { cmp -s "$1" "$2"; return; }
     cmp -l "$1" "$2" | awk -v lo="$at" '$1 <= lo || $1 > lo + 64 { bad = 1 } END { exit bad }'
 }
-# same_run A B: equal stripped results, the same image files, PNGs and EXRs byte for byte
+# same_run A B: equal stripped results (results.json, and each case's result file, which has every
+# double to 17 digits), the same image files, PNGs and EXRs byte for byte
 same_run() {
     local a=$1 b=$2 f
     cmp -s <(stripped "$a") <(stripped "$b") || { echo "results differ: $(diff <(stripped "$a") <(stripped "$b") | head -20)"; return 1; }
+    for f in $(cd "$a" && ls cases/*/result.json); do
+        cmp -s <(jq -S "$case_strip" "$a/$f") <(jq -S "$case_strip" "$b/$f") || { echo "$f differs"; return 1; }
+    done
     for f in $(cd "$a" && find cases references -name '*.png' -o -name '*.exr' | sort); do
         case $f in
         *.png) cmp -s "$a/$f" "$b/$f" || { echo "$f differs"; return 1; } ;;
@@ -46,7 +51,8 @@ same_run() {
 }
 
 "$furnace" suite "$suite" --out "$work/plain" --no-history --quiet >/dev/null 2>"$work/plain.err"
-check "one process: exit 0: $(cat "$work/plain.err")" test $? -eq 0
+code=$?
+check "one process: exit 0 (got $code): $(cat "$work/plain.err")" test $code -eq 0
 ncases=$(jq '.cases | length' "$work/plain/results.json")
 check "the suite has 6 cases" test "$ncases" = 6
 
@@ -63,51 +69,57 @@ for n in 1 2; do
     check "np $n: every case says its host and wall time" test \
         "$(jq '[.cases[] | select((.execution.host | length) > 0 and .execution.wall_s > 0)] | length' "$work/np$n/results.json")" = 6
 done
-# the comparison can fail: another seed gives other results
-sed 's/"seed": 3,/"seed": 4,/' "$suite" >"$work/seed4.json"
-sed -i 's#\.\./\.\./\.\./scenes#'"$(cd "$data/../../scenes" && pwd)"'#g' "$work/seed4.json"
-"$furnace" suite "$work/seed4.json" --out "$work/seed4" --no-history --quiet >/dev/null 2>&1
-check "the comparison tells another seed apart" bash -c "! cmp -s <(jq -S '$strip | .cases[].final' '$work/plain/results.json') \
-    <(jq -S '$strip | .cases[].final' '$work/seed4/results.json')"
+# the comparison can fail: a metric changed in its 16th digit, or an image changed
+differs() { ! same_run "$1" "$2" >/dev/null; }
+cp -r "$work/np2" "$work/changed"
+jq '.result.final.rmse *= (1 + 1e-15)' "$work/np2/cases/000/result.json" >"$work/changed/cases/000/result.json"
+check "the comparison sees a metric changed in its 16th digit" differs "$work/np2" "$work/changed"
+jq '.result.final.rmse *= 1' "$work/np2/cases/000/result.json" >"$work/changed/cases/000/result.json"
+check "(the same file rewritten by jq compares equal)" same_run "$work/np2" "$work/changed"
+printf x >>"$work/changed/cases/003/render.png"
+check "the comparison sees a changed image" differs "$work/np2" "$work/changed"
 check "np 2: both ranks ran cases" test "$(jq '[.cases[].execution.rank] | unique | length' "$work/np2/results.json")" = 2
 check "np 2: the report names each case's rank" grep -q '(rank 1)' "$work/np2/index.html"
 check "np 2: results say who ran the run" grep -q '"workers": "2 MPI ranks' "$work/np2/results.json"
 
-# Rank 1 is killed (SIGKILL) when handed its second case.
+# Rank 1 is killed (SIGKILL) when handed its first case (the second longest: cases go out in a fixed
+# order). Rank 0 sees its process gone, or mpirun's SIGTERM, and names the case either way.
 log=$("${mpirun[@]}" -np 2 "$furnace" suite "$suite" --out "$work/kill" --history "$work/kill.sqlite" \
-      --test-signal KILL:1@1 2>&1)
+      --test-signal KILL:0@1 2>&1)
 code=$?
 check "killed rank: job fails (exit $code)" test $code -ne 0
 check "killed rank: mpirun names rank 1 and the signal: $log" grep -Eq "rank 1 .*exited on signal 9" <<<"$log"
-check "killed rank: rank 0 names the case rank 1 was running: $log" \
-    grep -Eq "Rank 1 \([^)]+\) was running case '[^']+'" <<<"$log"
+check "killed rank: rank 0 names rank 1, its host and its case: $log" \
+    grep -Eq "[Rr]ank 1 \($(hostname)\) (died while running|was running) case 'small:cornell-box/path/bvh'" <<<"$log"
 check "killed rank: no results.json" test ! -e "$work/kill/results.json"
 check "killed rank: no report" test ! -e "$work/kill/index.html"
 check "killed rank: no history entry" bash -c "[[ ! -e '$work/kill.sqlite' ]] || \
     [[ \$(sqlite3 '$work/kill.sqlite' 'select count(*) from runs') = 0 ]]"
-complete=$(ls "$work"/kill/cases/*/result.json 2>/dev/null | wc -l)
-check "killed rank: some cases complete ($complete), not all" test "$complete" -ge 1 -a "$complete" -lt 6
 
-log=$("${mpirun[@]}" -np 2 "$furnace" suite "$suite" --out "$work/kill" --history "$work/kill.sqlite" --resume 2>&1)
+# One rank killed after exactly 3 cases (alone, it runs them all), then resumed over 2 ranks.
+"${mpirun[@]}" -np 1 "$furnace" suite "$suite" --out "$work/part" --no-history --quiet --test-signal KILL:3@0 \
+    >/dev/null 2>&1
+check "killed after 3 cases: no results.json" test ! -e "$work/part/results.json"
+check "killed after 3 cases: 3 case results left" test "$(ls "$work"/part/cases/*/result.json | wc -l)" = 3
+log=$("${mpirun[@]}" -np 2 "$furnace" suite "$suite" --out "$work/part" --no-history --resume 2>&1)
 code=$?
 check "rerun with --resume: exit 0 (got $code): $log" test $code -eq 0
-check "rerun kept the $complete complete cases: $log" grep -q "^resumed: $complete of 6 cases" <<<"$log"
-check "rerun counts them in results.json" test "$(jq .resumed_cases "$work/kill/results.json")" = "$complete"
-check "resumed run equals one process's" same_run "$work/plain" "$work/kill"
-check "resumed run: one history entry" test "$(sqlite3 "$work/kill.sqlite" 'select count(*) from runs')" = 1
+check "rerun kept the 3 complete cases: $log" grep -q "^resumed: 3 of 6 cases" <<<"$log"
+check "rerun counts them in results.json" test "$(jq .resumed_cases "$work/part/results.json")" = 3
+check "rerun ran only the other 3" test "$(grep -c '^\[case [0-9] of 6\]' <<<"$log")" = 3
+check "resumed run equals one process's" same_run "$work/plain" "$work/part"
 
-# The one-process command resumes too; a case whose result does not match is run again.
-log=$("$furnace" suite "$suite" --out "$work/np2" --no-history --resume 2>&1)
-check "one process --resume of a complete run keeps all 6: $log" grep -q '^resumed: 6 of 6 cases' <<<"$log"
-# (another key: as if the case's definition, scene or build had changed; an image missing: incomplete)
+# The one-process command resumes too; a result that does not match is not kept: one of another
+# key (as if the case's definition, scene or build had changed), one with an image missing.
 jq '.key = "0000"' "$work/np2/cases/001/result.json" >"$work/key.json" && mv "$work/key.json" "$work/np2/cases/001/result.json"
 rm "$work/np2/cases/002/zmap.png"
 log=$("$furnace" suite "$suite" --out "$work/np2" --no-history --resume 2>&1)
-check "a result of another key, or with an image missing, is not kept: $log" grep -q '^resumed: 4 of 6 cases' <<<"$log"
-check "and those cases are run again, equal" same_run "$work/plain" "$work/np2"
+check "one process --resume keeps the 4 matching cases: $log" grep -q '^resumed: 4 of 6 cases' <<<"$log"
+check "and runs the other 2 again, equal" same_run "$work/plain" "$work/np2"
 
 # An error in a case (an unknown integrator) ends the run naming the case; nothing is written.
-jq '.cases += [{"name": "bad", "integrators": ["teleport"]}]' "$suite" >"$work/bad.json"
+# (the costliest case, so it goes out first)
+jq '.cases += [{"name": "bad", "integrators": ["teleport"], "spp": 256}]' "$suite" >"$work/bad.json"
 sed -i 's#\.\./\.\./\.\./scenes#'"$(cd "$data/../../scenes" && pwd)"'#g' "$work/bad.json"
 log=$("${mpirun[@]}" -np 2 "$furnace" suite "$work/bad.json" --out "$work/bad" --no-history --quiet 2>&1)
 code=$?
