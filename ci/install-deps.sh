@@ -15,6 +15,7 @@ packages=(
     chromium                              # the test that opens a report in a headless browser
     libopenmpi-dev openmpi-bin            # renders split over MPI ranks (FURNACE_MPI), tests label mpi
     iproute2                              # ip netns: two "hosts" on one machine for the MPI tests
+    jq                                    # the MPI suite test compares results.json without its timings
     valgrind                              # memcheck pass (tests/valgrind)
     clang libclang-rt-14-dev libomp-dev   # libFuzzer targets (ci/fuzz.sh)
     assimp-testmodels                     # fuzz seeds: malformed and odd OBJ/PLY files

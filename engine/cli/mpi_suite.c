@@ -221,7 +221,7 @@ typedef struct scheduler {
     case_thread *local;
     rank_slot *slots;
     int nranks;
-    size_t ncases, resumed, handed, received;
+    size_t ncases, resumed, handed, received; /* received: results kept */
     size_t *order; /* cases to run, longest first */
     size_t norder, next;
     double t_start, cost_all, cost_done;
@@ -302,7 +302,6 @@ static void finished(scheduler *s, int r, const char *result, const char *error)
     rank_slot *slot = &s->slots[r];
     size_t index = (size_t)slot->job;
     const char *name = fn_suite_case_name(s->session, index);
-    s->received++;
     slot->finished++;
     if (error) {
         set_error(s, "%s (on rank %d, %s)", error, r, slot->host);
@@ -312,6 +311,8 @@ static void finished(scheduler *s, int r, const char *result, const char *error)
         }
         if (fn_suite_add_result(s->ctx, s->session, index, result) != FN_OK) {
             set_error(s, "%s (from rank %d, %s)", fn_context_error(s->ctx), r, slot->host);
+        } else {
+            s->received++;
         }
         s->cost_done += fn_suite_case_cost(s->session, index);
     }
