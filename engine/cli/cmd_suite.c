@@ -82,10 +82,7 @@ int cmd_suite(int argc, char **argv)
             break;
         }
         case OPT_HELP: cmd_suite_usage(stdout); return EXIT_OK;
-        default:
-            fprintf(stderr, "furnace suite: unknown option or missing value: %s\n", argv[optind - 1]);
-            cmd_suite_usage(stderr);
-            return EXIT_USAGE;
+        default: return cli_unknown_option("suite", argv, optind, cmd_suite_usage);
         }
     }
     if (optind != argc - 1 || !o.out_dir) {
