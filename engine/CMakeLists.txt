@@ -5,6 +5,7 @@ add_library(furnace_engine STATIC
   src/core/sampling.c
   src/core/atomic_file.c
   src/core/limits.c
+  src/core/machine.c
   src/geometry/bbox.c
   src/geometry/intersect.c
   src/camera/pinhole.c

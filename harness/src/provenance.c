@@ -6,6 +6,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "fn_machine.h"
 #include "fn_context.h"
 #include "harness.h"
 
@@ -53,34 +54,13 @@ static void command_line(const char *cmd, char *out, size_t cap)
     pclose(f);
 }
 
-static void cpu_model(char *out, size_t cap)
-{
-    snprintf(out, cap, "unknown");
-    FILE *f = fopen("/proc/cpuinfo", "r");
-    if (!f) {
-        return;
-    }
-    char line[512];
-    while (fgets(line, sizeof line, f)) {
-        if (strncmp(line, "model name", 10) == 0) {
-            const char *colon = strchr(line, ':');
-            if (colon) {
-                snprintf(out, cap, "%s", colon + 2);
-                out[strcspn(out, "\r\n")] = '\0';
-            }
-            break;
-        }
-    }
-    fclose(f);
-}
-
 json_t *hn_provenance(int threads)
 {
     char commit[128], dirty[16], cpu[256], date[32], host[256] = "";
     command_line("git -C '" FN_SOURCE_DIR "' rev-parse HEAD 2>/dev/null", commit, sizeof commit);
     command_line("git -C '" FN_SOURCE_DIR "' status --porcelain --untracked-files=no 2>/dev/null | head -c 1",
                  dirty, sizeof dirty);
-    cpu_model(cpu, sizeof cpu);
+    fn_cpu_model(cpu, sizeof cpu);
     hn_utc_now(date, sizeof date);
     gethostname(host, sizeof host - 1);
     struct utsname u;

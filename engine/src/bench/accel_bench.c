@@ -7,6 +7,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "fn_machine.h"
 #include "core/atomic_file.h"
 #include "fn_accel.h"
 #include "fn_bench.h"
@@ -65,27 +66,6 @@ static double now_seconds(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static void read_cpu_model(char *out, size_t cap)
-{
-    snprintf(out, cap, "unknown");
-    FILE *f = fopen("/proc/cpuinfo", "r");
-    if (!f) {
-        return;
-    }
-    char line[512];
-    while (fgets(line, sizeof line, f)) {
-        if (strncmp(line, "model name", 10) == 0) {
-            const char *colon = strchr(line, ':');
-            if (colon) {
-                snprintf(out, cap, "%s", colon + 2);
-                out[strcspn(out, "\n")] = '\0';
-            }
-            break;
-        }
-    }
-    fclose(f);
 }
 
 /* Flush-to-zero and denormals-are-zero, as benchmarks in the field are run. */
@@ -344,7 +324,7 @@ fn_status fn_bench_run(fn_context *ctx, const fn_bench_config *config, fn_bench_
         return fn_fail(ctx, FN_ERROR_MEMORY, "bench: out of memory");
     }
     rep->config = *config;
-    read_cpu_model(rep->cpu, sizeof rep->cpu);
+    fn_cpu_model(rep->cpu, sizeof rep->cpu);
     time_t now = time(NULL);
     strftime(rep->date, sizeof rep->date, "%Y-%m-%dT%H:%M:%SZ", gmtime(&now));
     fn_status st = FN_OK;
