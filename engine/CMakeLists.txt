@@ -50,6 +50,7 @@ add_library(furnace_engine STATIC
   src/implicit/sdf.c
   src/implicit/csg.c
   src/implicit/level_set.c
+  src/implicit/mesh_solid.c
   src/accel/accel.c
   src/accel/brute.c
   src/accel/bvh_binary.c

@@ -9,6 +9,7 @@
 #include <stdint.h>
 #include "fn_context.h"
 #include "fn_geometry.h"
+#include "fn_mesh.h"
 #include "fn_ray.h"
 
 /* Sphere tracing stops on |d| < FN_SDF_HIT_TOLERANCE * (the solid's bounding-box diagonal), and
@@ -48,6 +49,11 @@ fn_status fn_implicit_level_set_from_sdf(fn_context *ctx, const fn_sdf *sdf, fn_
                                          fn_implicit **out);
 /* "union", "intersection" or "difference" (a minus b) of two solids (takes ownership). */
 fn_status fn_implicit_csg(fn_context *ctx, const char *op, fn_implicit *a, fn_implicit *b, fn_implicit **out);
+/* A closed triangle mesh (polygons fanned) as a solid, for CSG: inside by ray-crossing parity
+ * (three directions, majority), the value the signed distance to the nearest triangle, normals the
+ * outward face normals. Meshes that are not closed manifolds, or that wind inward, are refused.
+ * The mesh stays the caller's. */
+fn_status fn_implicit_mesh(fn_context *ctx, const fn_mesh *mesh, fn_implicit **out);
 void fn_implicit_release(fn_implicit *s); /* accepts NULL */
 
 fn_bbox fn_implicit_bounds(const fn_implicit *s);

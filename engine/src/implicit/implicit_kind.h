@@ -75,6 +75,6 @@ fn_status fn_implicit_make(fn_context *ctx, const fn_implicit_kind *kind, void *
                            fn_implicit **out);
 
 extern const fn_implicit_kind fn_implicit_kind_torus, fn_implicit_kind_heart, fn_implicit_kind_sdf,
-    fn_implicit_kind_level_set, fn_implicit_kind_csg;
+    fn_implicit_kind_level_set, fn_implicit_kind_csg, fn_implicit_kind_mesh;
 
 #endif

@@ -421,11 +421,10 @@ static fn_status parse_patches(const fn_shape_source *src, json_t *shape, const 
     return st;
 }
 
-/* A mesh file with "subdivide" or "transform": its polygons welded, subdivided, transformed,
- * then triangulated. */
-static fn_status parse_subdivided_mesh(const fn_shape_source *src, json_t *shape, const char *field,
-                                       uint32_t material)
+/* A mesh file's polygons welded, subdivided ("subdivide", "scheme", "crease_angle") and transformed. */
+static fn_status load_mesh(const fn_shape_source *src, json_t *shape, const char *field, fn_mesh **out)
 {
+    *out = NULL;
     static const char *const keys[] = {"type", "material", "name", "file", "subdivide", "scheme", "crease_angle",
                                        "transform", NULL};
     fn_status st = check_keys(src, shape, field, keys);
@@ -471,11 +470,23 @@ static fn_status parse_subdivided_mesh(const fn_shape_source *src, json_t *shape
     }
     if (st == FN_OK) {
         apply_transform(&tf, result);
-        st = add_mesh(src, field, result, material);
+        *out = result;
+        result = NULL;
     }
     fn_mesh_release(raw);
     fn_mesh_release(welded);
     fn_mesh_release(result);
+    return st;
+}
+
+/* A mesh file with "subdivide" or "transform", then triangulated. */
+static fn_status parse_subdivided_mesh(const fn_shape_source *src, json_t *shape, const char *field,
+                                       uint32_t material)
+{
+    fn_mesh *m = NULL;
+    fn_status st = load_mesh(src, shape, field, &m);
+    if (st == FN_OK) st = add_mesh(src, field, m, material);
+    fn_mesh_release(m);
     return st;
 }
 
@@ -607,7 +618,7 @@ static fn_status parse_sdf(const fn_shape_source *src, json_t *node, const char 
 }
 
 /* A solid: {"type": "torus" | "heart" | "sdf" | "level-set" | "csg", ...} (material and name
- * belong to the shape). */
+ * belong to the shape); a CSG operand may also be a closed "mesh". */
 static fn_status parse_solid(const fn_shape_source *src, json_t *obj, const char *field, const char *type, int depth,
                              fn_implicit **out)
 {
@@ -680,10 +691,15 @@ static fn_status parse_solid(const fn_shape_source *src, json_t *obj, const char
             fn_implicit_release(l);
             fn_implicit_release(r);
         }
+    } else if (strcmp(type, "mesh") == 0) { /* only as a CSG operand: a closed mesh file */
+        fn_mesh *m = NULL;
+        st = load_mesh(src, obj, field, &m);
+        if (st == FN_OK) st = with_field(src, field, fn_implicit_mesh(src->ctx, m, out));
+        fn_mesh_release(m);
     } else {
         char sub[760];
         snprintf(sub, sizeof sub, "%s.type", field);
-        st = bad(src, sub, "unknown solid type (known: torus, heart, sdf, level-set, csg): ", type);
+        st = bad(src, sub, "unknown solid type (known: torus, heart, sdf, level-set, csg, and mesh as a CSG operand): ", type);
     }
     return st;
 }
