@@ -86,6 +86,7 @@ add_library(furnace_engine STATIC
   src/export/export_blender.c
   src/export/export_povray.c
   ${CMAKE_CURRENT_BINARY_DIR}/blender_builder_py.c
+  ${CMAKE_CURRENT_BINARY_DIR}/teapot_bpt.c
 )
 # The Blender exporter's builder script, embedded as a C string.
 add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/blender_builder_py.c
@@ -93,6 +94,12 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/blender_builder_py.c
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/blender_builder_py.c -DNAME=fn_blender_builder_py
           -P ${CMAKE_CURRENT_SOURCE_DIR}/src/export/embed.cmake
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/export/blender_builder.py ${CMAKE_CURRENT_SOURCE_DIR}/src/export/embed.cmake)
+# The Utah teapot's patches, embedded for the benchmark scenes.
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/teapot_bpt.c
+  COMMAND ${CMAKE_COMMAND} -DIN=${PROJECT_SOURCE_DIR}/scenes/teapot.bpt
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/teapot_bpt.c -DNAME=fn_teapot_bpt
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/src/export/embed.cmake
+  DEPENDS ${PROJECT_SOURCE_DIR}/scenes/teapot.bpt ${CMAKE_CURRENT_SOURCE_DIR}/src/export/embed.cmake)
 target_include_directories(furnace_engine PUBLIC include PRIVATE src)
 target_compile_definitions(furnace_engine PRIVATE FN_VERSION_STRING="${PROJECT_VERSION}")
 find_package(embree 3 REQUIRED)

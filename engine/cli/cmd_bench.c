@@ -18,7 +18,8 @@ void cmd_bench_usage(FILE *out)
     fprintf(out,
             "usage: furnace bench [options]\n"
             "\n"
-            "  --scenes LIST      procedural scenes: sphere, soup, stadium, cornell (default: all)\n"
+            "  --scenes LIST      procedural scenes: sphere, soup, stadium, cornell, teapot, subdivided\n"
+            "                     (default: the first four)\n"
             "  --accels LIST      accelerators (default: every registered one but the alias bvh)\n"
             "  --triangles LIST   triangle counts to sweep, k and M suffixes allowed (default: 100k)\n"
             "  --rays N           rays per set (default: 262144)\n"

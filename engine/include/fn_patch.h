@@ -32,6 +32,8 @@ fn_status fn_patches_add(fn_patches *set, uint32_t du, uint32_t dv, const fn_vec
 /* Reads the text format of docs/geometry.md: '#' comment lines, a patch count, then for each patch
  * "du dv" and its points. Errors name the file and line. */
 fn_status fn_patches_read(fn_context *ctx, const char *path, fn_patches **out);
+/* The same format from a NUL-terminated text; `name` stands for the file in messages. */
+fn_status fn_patches_parse(fn_context *ctx, const char *name, const char *text, fn_patches **out);
 
 uint32_t fn_patches_count(const fn_patches *set);
 /* The degrees and points of patch i. */

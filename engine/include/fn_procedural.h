@@ -18,7 +18,10 @@ typedef struct fn_procedural {
 /* Names, NULL-terminated: "sphere" (a tessellated unit sphere, uniform triangles), "soup" (random
  * triangles of edge about 0.01 in the unit cube: heavy overlap), "stadium" (the teapot in a
  * stadium: a dense sphere of radius 0.01 inside a 12-triangle 200 x 50 x 200 box), "cornell" (the
- * Cornell box's 32 triangles; its size is fixed). */
+ * Cornell box's 32 triangles; its size is fixed), "teapot" (Newell's Utah teapot, z up, tessellated
+ * at the rate n nearest sqrt(triangles / 64): 64 n^2 - 8 n triangles), "subdivided" (a hexagonal
+ * prism after k Catmull-Clark steps, rims creased, 72 4^(k - 1) triangles, k in 1..9 nearest on a
+ * log scale). */
 const char *const *fn_procedural_names(void);
 
 /* Makes about `triangles` triangles (exactly, for "soup"). Deterministic for a given seed. */

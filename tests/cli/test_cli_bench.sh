@@ -20,6 +20,20 @@ done
 check "JSON has brute force as reference" grep -q '"reference": "brute"' "$work/bench.json"
 check "no temporary files" test -z "$(ls -A "$work" | grep -v '^bench.json$')"
 
+# The teapot from its patches (64 n^2 - 8 n triangles at rate n) and the Catmull-Clark prism
+# (72 4^(k - 1) after k steps): their counts, and every accelerator valid on them.
+out=$("$furnace" bench --scenes teapot,subdivided --triangles 600,2400 --rays 2500 --builds 1 --passes 1 --quiet \
+      --json "$work/geometry.json" 2>&1)
+code=$?
+check "geometry bench exits 0 (all valid)" test $code -eq 0
+check "geometry JSON has no invalid set" bash -c "! grep -q '\"valid\": false' '$work/geometry.json'"
+for count in "teapot 552" "teapot 2256" "subdivided 1152" "subdivided 4608"; do
+    read -r scene tris <<<"$count"
+    check "$scene has $tris triangles" \
+        bash -c "grep -A1 '\"scene\": \"$scene\"' '$work/geometry.json' | grep -q '\"triangles\": $tris,'"
+done
+rm -f "$work/geometry.json"
+
 "$furnace" bench --accels octree --quiet >/dev/null 2>"$work/err"
 check "unknown accelerator is an input error" test $? -eq 1
 check "message names it" grep -q "unknown accelerator 'octree'" "$work/err"

@@ -1,5 +1,6 @@
 /* Tensor-product Bezier patches: separable de Casteljau, exact normals including the limit at
  * collapsed edges, the patch-file reader and tessellation. */
+#define _POSIX_C_SOURCE 200809L /* fmemopen */
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -225,13 +226,9 @@ static fn_status read_count(fn_context *ctx, reader *r, const char *what, uint32
     return st;
 }
 
-fn_status fn_patches_read(fn_context *ctx, const char *path, fn_patches **out)
+static fn_status read_stream(fn_context *ctx, FILE *f, const char *path, fn_patches **out)
 {
-    *out = NULL;
-    reader r = {fopen(path, "r"), path, 0, "", NULL};
-    if (!r.f) {
-        return fn_fail(ctx, FN_ERROR_IO, "cannot open patch file '%s': %s", path, strerror(errno));
-    }
+    reader r = {f, path, 0, "", NULL};
     fn_patches *s = NULL;
     uint32_t count = 0;
     fn_status st = fn_patches_create(ctx, &s);
@@ -253,13 +250,36 @@ fn_status fn_patches_read(fn_context *ctx, const char *path, fn_patches **out)
     if (st == FN_OK && next_token(&r)) {
         st = fn_fail(ctx, FN_ERROR_INPUT, "%s:%u: text after the %u patches", path, r.line, count);
     }
-    fclose(r.f);
     if (st != FN_OK) {
         fn_patches_release(s);
         return st;
     }
     *out = s;
     return FN_OK;
+}
+
+fn_status fn_patches_read(fn_context *ctx, const char *path, fn_patches **out)
+{
+    *out = NULL;
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        return fn_fail(ctx, FN_ERROR_IO, "cannot open patch file '%s': %s", path, strerror(errno));
+    }
+    fn_status st = read_stream(ctx, f, path, out);
+    fclose(f);
+    return st;
+}
+
+fn_status fn_patches_parse(fn_context *ctx, const char *name, const char *text, fn_patches **out)
+{
+    *out = NULL;
+    FILE *f = fmemopen((void *)text, strlen(text), "r");
+    if (!f) {
+        return fn_fail(ctx, FN_ERROR_MEMORY, "cannot read patch text '%s': %s", name, strerror(errno));
+    }
+    fn_status st = read_stream(ctx, f, name, out);
+    fclose(f);
+    return st;
 }
 
 fn_status fn_patches_tessellate(const fn_patches *s, uint32_t n, fn_mesh **out)

@@ -1,13 +1,110 @@
-/* Procedural benchmark scenes: the tessellated sphere, the triangle soup, the teapot in a stadium
- * and the Cornell box. */
+/* Procedural benchmark scenes: the tessellated sphere, the triangle soup, the teapot in a stadium,
+ * the Cornell box, the Utah teapot at any tessellation and a subdivided prism. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "fn_halfedge.h"
+#include "fn_mesh_process.h"
+#include "fn_patch.h"
 #include "fn_procedural.h"
 #include "fn_rng.h"
 
-static const char *const names[] = {"sphere", "soup", "stadium", "cornell", NULL};
+/* scenes/teapot.bpt, embedded at build time */
+extern const char fn_teapot_bpt[];
+
+static const char *const names[] = {"sphere", "soup", "stadium", "cornell", "teapot", "subdivided", NULL};
+
+/* The teapot's tessellation rate for about `triangles`: 64 n^2 triangles, 8 n of zero area. */
+static uint32_t teapot_rate_for(uint32_t triangles)
+{
+    double n = floor(sqrt((double)triangles / 64.0) + 0.5);
+    return n < 1.0 ? 1u : (n > 1024.0 ? 1024u : (uint32_t)n);
+}
+
+/* The prism's Catmull-Clark steps for about `triangles`: 72 4^(k - 1) triangles after k steps,
+ * the nearest on a log scale, 1 to 9 steps. */
+static uint32_t prism_levels_for(uint32_t triangles)
+{
+    uint32_t k = 1;
+    while (k < 9 && 72.0 * pow(4.0, k - 1) * 2.0 < (double)triangles) { /* past the geometric mean of k, k + 1 */
+        ++k;
+    }
+    return k;
+}
+
+/* The mesh's faces, fanned, without those of zero area, as the procedural's triangles. */
+static fn_status take_triangles(fn_context *ctx, const fn_mesh *m, fn_procedural *out)
+{
+    uint64_t total = fn_mesh_triangle_count(m);
+    if (total > UINT32_MAX) {
+        return fn_fail(ctx, FN_ERROR_INPUT, "%llu triangles are too many", (unsigned long long)total);
+    }
+    out->triangles = malloc((size_t)(total ? total : 1) * sizeof *out->triangles);
+    if (!out->triangles) {
+        return fn_fail(ctx, FN_ERROR_MEMORY, "out of memory making %llu triangles", (unsigned long long)total);
+    }
+    out->ntriangles = 0;
+    for (uint32_t f = 0; f < m->nfaces; ++f) {
+        const uint32_t *idx = fn_mesh_face(m, f);
+        for (uint32_t k = 1; k + 1 < fn_mesh_face_size(m, f); ++k) {
+            fn_triangle t = {m->positions[idx[0]], m->positions[idx[k]], m->positions[idx[k + 1]]};
+            if (fn_triangle_area(&t) > 0.0f) {
+                out->triangles[out->ntriangles++] = t;
+            }
+        }
+    }
+    return FN_OK;
+}
+
+/* Newell's teapot (z up) from its 32 bicubic patches. */
+static fn_status make_teapot(fn_context *ctx, uint32_t triangles, fn_procedural *out)
+{
+    fn_patches *set = NULL;
+    fn_mesh *m = NULL;
+    fn_status st = fn_patches_parse(ctx, "teapot.bpt (embedded)", fn_teapot_bpt, &set);
+    if (st == FN_OK) st = fn_patches_tessellate(set, teapot_rate_for(triangles), &m);
+    if (st == FN_OK) st = take_triangles(ctx, m, out);
+    fn_mesh_release(m);
+    fn_patches_release(set);
+    out->up = fn_v3(0.0f, 0.0f, 1.0f);
+    out->eye = fn_v3(1.5f, -8.0f, 4.5f);
+    out->target = fn_v3(0.2f, 0.0f, 1.2f);
+    out->vfov_degrees = 40.0f;
+    out->light = fn_v3(4.0f, -5.0f, 9.0f);
+    return st;
+}
+
+/* A hexagonal prism (radius 1, height 2, z up) after Catmull-Clark steps with its rims as creases:
+ * every step multiplies the triangles by 4. */
+static fn_status make_subdivided(fn_context *ctx, uint32_t triangles, fn_procedural *out)
+{
+    fn_mesh *m = NULL, *sub = NULL;
+    fn_status st = fn_mesh_create(ctx, &m);
+    const double pi = 3.14159265358979323846;
+    for (int i = 0; i < 12 && st == FN_OK; ++i) {
+        double a = pi / 3.0 * (i % 6);
+        st = fn_mesh_add_vertex(m, fn_v3((float)cos(a), (float)sin(a), i < 6 ? -1.0f : 1.0f), NULL);
+    }
+    const uint32_t bottom[6] = {5, 4, 3, 2, 1, 0}, top[6] = {6, 7, 8, 9, 10, 11};
+    if (st == FN_OK) st = fn_mesh_add_face(m, bottom, 6);
+    if (st == FN_OK) st = fn_mesh_add_face(m, top, 6);
+    for (uint32_t i = 0; i < 6 && st == FN_OK; ++i) {
+        uint32_t j = (i + 1) % 6, side[4] = {i, j, j + 6, i + 6};
+        st = fn_mesh_add_face(m, side, 4);
+    }
+    fn_mesh_op_params p = {.levels = prism_levels_for(triangles), .crease_angle = 75.0};
+    if (st == FN_OK) st = fn_mesh_process("catmull-clark", m, &p, &sub, NULL);
+    if (st == FN_OK) st = take_triangles(ctx, sub, out);
+    fn_mesh_release(sub);
+    fn_mesh_release(m);
+    out->up = fn_v3(0.0f, 0.0f, 1.0f);
+    out->eye = fn_v3(2.5f, -3.5f, 2.2f);
+    out->target = fn_v3(0, 0, 0);
+    out->vfov_degrees = 45.0f;
+    out->light = fn_v3(3.0f, -3.0f, 6.0f);
+    return st;
+}
 
 const char *const *fn_procedural_names(void) { return names; }
 
@@ -106,9 +203,15 @@ fn_status fn_procedural_make(fn_context *ctx, const char *name, uint32_t triangl
         n = triangles > 0 ? triangles : 1;
     } else if (strcmp(name, "cornell") == 0) {
         n = 32;
+    } else if (strcmp(name, "teapot") == 0 || strcmp(name, "subdivided") == 0) {
+        fn_status st = name[0] == 't' ? make_teapot(ctx, triangles, out) : make_subdivided(ctx, triangles, out);
+        if (st != FN_OK) {
+            fn_procedural_release(out);
+        }
+        return st;
     } else {
-        return fn_fail(ctx, FN_ERROR_UNKNOWN_NAME, "unknown procedural scene '%s' (known: sphere, soup, stadium, cornell)",
-                       name);
+        return fn_fail(ctx, FN_ERROR_UNKNOWN_NAME,
+                       "unknown procedural scene '%s' (known: sphere, soup, stadium, cornell, teapot, subdivided)", name);
     }
     out->triangles = malloc((size_t)n * sizeof *out->triangles);
     if (!out->triangles) {
