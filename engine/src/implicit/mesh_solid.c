@@ -336,6 +336,8 @@ fn_status fn_implicit_mesh(fn_context *ctx, const fn_mesh *mesh, fn_implicit **o
         return st;
     }
     fn_bbox box = fn_accel_bounds(m->accel);
-    m->surface_eps = 1e-6 * fn_length(fn_sub(box.hi, box.lo));
+    /* hit points lie off their face by the rounding of o + t d; within this they take the face's
+     * normal rather than trusting parity so close to the surface */
+    m->surface_eps = 1e-5 * fn_length(fn_sub(box.hi, box.lo));
     return fn_implicit_make(ctx, &fn_implicit_kind_mesh, m, box, out);
 }
