@@ -7,7 +7,7 @@ furnace=$1 scenes=$2 data=$3 work=$4
 rm -rf "$work" && mkdir -p "$work"
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
-for scene in curves teapot subdivision point-cloud implicit; do
+for scene in curves teapot subdivision point-cloud implicit csg-mesh; do
     log=$("$furnace" render "$scenes/$scene.json" --spp 1 --size 32x24 -o "$work/$scene.exr" 2>&1)
     code=$?
     check "$scene renders (exit $code): $log" test $code -eq 0
@@ -37,8 +37,10 @@ expect 1 "bad-point-cloud-nan.json: shapes\[0\]\.file: point set '.*nan.ply': ve
     render "$data/bad-point-cloud-nan.json" "${out[@]}"
 expect 1 "bad-implicit-emissive.json: shapes\[1\]: implicit surfaces cannot emit" \
     render "$data/bad-implicit-emissive.json" "${out[@]}"
-expect 1 "bad-implicit-csg-type.json: shapes\[1\]\.b\.type: unknown solid type \(known: torus, heart, sdf, level-set, csg\): cone" \
+expect 1 "bad-implicit-csg-type.json: shapes\[1\]\.b\.type: unknown solid type \(known: torus, heart, sdf, level-set, csg, mesh\): cone" \
     render "$data/bad-implicit-csg-type.json" "${out[@]}"
+expect 1 "bad-csg-open-mesh.json: shapes\[1\]\.a: mesh solid: the mesh is not closed \(4 boundary" \
+    render "$data/bad-csg-open-mesh.json" "${out[@]}"
 expect 1 "bad-sdf-blend.json: shapes\[1\]\.sdf: smooth-union: blend radius 0 must be positive" \
     render "$data/bad-sdf-blend.json" "${out[@]}"
 

@@ -699,7 +699,7 @@ static fn_status parse_solid(const fn_shape_source *src, json_t *obj, const char
     } else {
         char sub[760];
         snprintf(sub, sizeof sub, "%s.type", field);
-        st = bad(src, sub, "unknown solid type (known: torus, heart, sdf, level-set, csg, and mesh as a CSG operand): ", type);
+        st = bad(src, sub, "unknown solid type (known: torus, heart, sdf, level-set, csg, mesh): ", type);
     }
     return st;
 }
