@@ -23,6 +23,7 @@ add_library(furnace_engine STATIC
   src/scene/scene.c
   src/scene/scene_json.c
   src/scene/mesh_import.c
+  src/scene/ply_check.c
   src/scene/file_hash.c
   src/lights/light.c
   src/lights/point.c
@@ -63,6 +64,7 @@ add_library(furnace_engine STATIC
   src/accel/embree.c
   src/integrators/integrator.c
   src/integrators/shadow_rays.c
+  src/integrators/surface_hit.c
   src/integrators/path.c
   src/integrators/delta_lights.c
   src/integrators/direct.c
