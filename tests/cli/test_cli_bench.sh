@@ -21,18 +21,23 @@ check "JSON has brute force as reference" grep -q '"reference": "brute"' "$work/
 check "no temporary files" test -z "$(ls -A "$work" | grep -v '^bench.json$')"
 
 # The teapot from its patches (64 n^2 - 8 n triangles at rate n) and the Catmull-Clark prism
-# (72 4^(k - 1) after k steps): their counts, and every accelerator valid on them.
-out=$("$furnace" bench --scenes teapot,subdivided --triangles 600,2400 --rays 2500 --builds 1 --passes 1 --quiet \
-      --json "$work/geometry.json" 2>&1)
+# (72 4^(k - 1) after k steps): every accelerator valid on them, and their counts at two sizes
+# (the larger with one tree only, to keep the sanitizer build quick).
+"$furnace" bench --scenes teapot,subdivided --triangles 600 --rays 1000 --builds 1 --passes 1 --quiet \
+    --json "$work/geometry.json" >/dev/null 2>&1
 code=$?
-check "geometry bench exits 0 (all valid)" test $code -eq 0
+"$furnace" bench --scenes teapot,subdivided --triangles 2400 --accels bvh-median --rays 1000 --builds 1 --passes 1 \
+    --quiet --json "$work/geometry-2400.json" >/dev/null 2>&1
+code2=$?
+check "geometry bench exits 0 (all valid)" test $code -eq 0 -a $code2 -eq 0
 check "geometry JSON has no invalid set" bash -c "! grep -q '\"valid\": false' '$work/geometry.json'"
+cat "$work/geometry-2400.json" >>"$work/geometry.json"
 for count in "teapot 552" "teapot 2256" "subdivided 1152" "subdivided 4608"; do
     read -r scene tris <<<"$count"
     check "$scene has $tris triangles" \
         bash -c "grep -A1 '\"scene\": \"$scene\"' '$work/geometry.json' | grep -q '\"triangles\": $tris,'"
 done
-rm -f "$work/geometry.json"
+rm -f "$work/geometry.json" "$work/geometry-2400.json"
 
 "$furnace" bench --accels octree --quiet >/dev/null 2>"$work/err"
 check "unknown accelerator is an input error" test $? -eq 1
