@@ -112,7 +112,8 @@ target_link_libraries(furnace_engine
   PRIVATE PkgConfig::JANSSON PkgConfig::ASSIMP PkgConfig::OIIO PkgConfig::LIBCRYPTO)
 
 add_executable(furnace cli/main.c cli/cmd_render.c cli/cmd_bench.c cli/cmd_trace.c cli/cmd_compare.c
-  cli/cmd_suite.c cli/cmd_report.c cli/cmd_mesh.c cli/cmd_export.c cli/cmd_refs.c cli/cli_options.c)
+  cli/cmd_suite.c cli/cmd_report.c cli/cmd_mesh.c cli/cmd_export.c cli/cmd_refs.c cli/cli_options.c
+  cli/cli_signals.c)
 target_link_libraries(furnace PRIVATE furnace_engine furnace_harness)
 target_include_directories(furnace PRIVATE cli)
 set_target_properties(furnace PROPERTIES LINKER_LANGUAGE CXX RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -275,21 +275,6 @@ static double now_seconds(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* The one piece of process-wide state: a signal handler can only talk through a static flag. */
-static volatile sig_atomic_t caught_signal = 0;
-
-static void on_signal(int sig) { caught_signal = sig; }
-
-static void catch_signals(void)
-{
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-}
-
 /* This process's share of the render: segments of the sample range, each its own film, and what
  * the checkpoint needs. */
 typedef struct render_job {
@@ -334,15 +319,15 @@ static bool on_tile_done(void *user, uint32_t tile, const fn_tile_stats *ts)
         raise(o->test_signal); /* SIGKILL ends here: the test resumes from the last periodic save */
     }
     if (!job->checkpoint) {
-        return caught_signal == 0;
+        return cli_caught_signal == 0;
     }
-    if (caught_signal != 0 || now_seconds() - job->last_checkpoint >= o->checkpoint_interval) {
+    if (cli_caught_signal != 0 || now_seconds() - job->last_checkpoint >= o->checkpoint_interval) {
         if (save_checkpoint(job) != FN_OK) {
             job->checkpoint_failed = true;
             return false;
         }
     }
-    return caught_signal == 0;
+    return cli_caught_signal == 0;
 }
 
 static void release_job(render_job *job)
@@ -462,7 +447,7 @@ int cmd_render(int argc, char **argv)
     }
 #endif
     bool lead = rank == 0; /* writes the outputs and the summary */
-    catch_signals();
+    cli_catch_signals();
     fn_context *ctx = fn_context_create();
     if (!ctx) {
         fprintf(stderr, "furnace render: out of memory\n");
@@ -578,7 +563,7 @@ int cmd_render(int argc, char **argv)
     double render_start = now_seconds();
     job.last_checkpoint = render_start;
     bool progress = !o.quiet && isatty(STDERR_FILENO) && lead;
-    for (size_t i = 0; st == FN_OK && i < job.nsegments && caught_signal == 0; i++) {
+    for (size_t i = 0; st == FN_OK && i < job.nsegments && cli_caught_signal == 0; i++) {
         tile_user tu = {&job, i};
         fn_checkpoint_segment *seg = &job.segments[i];
         fn_render_settings r = {.camera = &cam, .spp = (uint32_t)seg->spp, .first_sample = seg->first_sample,
@@ -596,7 +581,7 @@ int cmd_render(int argc, char **argv)
     }
     rs.seconds = now_seconds() - render_start;
     add_tile_stats(&job, &rs);
-    if (st == FN_OK && caught_signal != 0) {
+    if (st == FN_OK && cli_caught_signal != 0) {
         /* A signal: the finished tiles are saved (the last tile callback did it) and we stop. */
         uint32_t saved = 0;
         for (size_t i = 0; i < job.nsegments; i++) {
@@ -612,9 +597,9 @@ int cmd_render(int argc, char **argv)
             fprintf(stderr,
                     "furnace render: %sinterrupted by signal %d: %u of %u tiles saved in '%s'; rerun with --resume "
                     "to continue\n",
-                    who, (int)caught_signal, saved, (uint32_t)(job.ntiles * job.nsegments), job.checkpoint);
+                    who, (int)cli_caught_signal, saved, (uint32_t)(job.ntiles * job.nsegments), job.checkpoint);
         } else {
-            fprintf(stderr, "furnace render: %sinterrupted by signal %d%s%s\n", who, (int)caught_signal,
+            fprintf(stderr, "furnace render: %sinterrupted by signal %d%s%s\n", who, (int)cli_caught_signal,
                     job.checkpoint ? "; the checkpoint could not be written: " : "",
                     job.checkpoint ? fn_context_error(ctx) : "");
         }
@@ -640,7 +625,7 @@ int cmd_render(int argc, char **argv)
             for (size_t i = 0; i < job.nsegments; i++) {
                 films[i] = job.segments[i].film;
             }
-            ok = mpi_reduce_films(&me, job.blocks, films, job.nsegments, cam.width, cam.height, film, &caught_signal);
+            ok = mpi_reduce_films(&me, job.blocks, films, job.nsegments, cam.width, cam.height, film, &cli_caught_signal);
             mpi_sum_stats(&rs);
             mpi_hosts(hosts, sizeof hosts);
         } else if (st == FN_OK) {

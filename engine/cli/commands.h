@@ -3,6 +3,7 @@
 #ifndef FN_COMMANDS_H
 #define FN_COMMANDS_H
 
+#include <signal.h>
 #include <stdio.h>
 
 enum { EXIT_OK = 0, EXIT_RUNTIME = 1, EXIT_USAGE = 2 };
@@ -21,6 +22,12 @@ typedef struct fn_command {
  * the usage for an unknown option) and returns EXIT_USAGE. next and value: getopt's optind and optarg. */
 int cli_unknown_option(const char *cmd, char **argv, int next, void (*usage)(FILE *out));
 int cli_invalid_value(const char *cmd, char **argv, int next, const char *value);
+
+/* The one piece of process-wide state: a signal handler can only talk through a flag. After
+ * cli_catch_signals, SIGINT and SIGTERM set cli_caught_signal to their number, which long
+ * commands poll to stop cleanly (render's checkpoints, the MPI suite). */
+extern volatile sig_atomic_t cli_caught_signal;
+void cli_catch_signals(void);
 
 int cmd_render(int argc, char **argv);
 void cmd_render_usage(FILE *out);

@@ -22,21 +22,6 @@
 
 enum { TAG_CASE = 11, TAG_RESULT, TAG_ERROR, TAG_DONE };
 
-/* The one piece of process-wide state: a signal handler can only talk through a static flag. */
-static volatile sig_atomic_t caught_signal = 0;
-
-static void on_signal(int sig) { caught_signal = sig; }
-
-static void catch_signals(void)
-{
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-}
-
 static double now_seconds(void)
 {
     struct timespec ts;
@@ -321,7 +306,7 @@ static void finished(scheduler *s, int r, const char *result, const char *error)
 
 static _Noreturn void interrupted(const scheduler *s)
 {
-    int sig = (int)caught_signal;
+    int sig = (int)cli_caught_signal;
     fprintf(stderr, "furnace suite: rank 0 (%s) stopped by signal %d%s.", s->slots[0].host, sig,
             sig == SIGTERM ? " (mpirun ends every rank when one dies; its message names that rank and host)" : "");
     for (int r = 0; r < s->nranks; r++) {
@@ -408,7 +393,7 @@ static int schedule(scheduler *s, const char *suite_path)
     for (int r = 0; r < s->nranks; r++) assign(s, r);
     double watched = 0.0;
     while (any_running(s)) {
-        if (caught_signal) {
+        if (cli_caught_signal) {
             interrupted(s);
         }
         if (now_seconds() - watched > 0.01) {
@@ -481,9 +466,9 @@ static bool receive_from_lead(void *buf, int count, MPI_Datatype type, int tag, 
         if (done) {
             return true;
         }
-        if (caught_signal) {
+        if (cli_caught_signal) {
             fprintf(stderr, "furnace suite: rank %d (%s) stopped by signal %d %s\n", me->rank, me->host,
-                    (int)caught_signal, running);
+                    (int)cli_caught_signal, running);
             end_now();
         }
         pause_briefly();
@@ -506,9 +491,9 @@ static int work(fn_suite_session *session, case_thread *t, const mpi_ranks *me, 
         case_thread_give(t, (long)job);
         char *result = NULL, *error = NULL;
         while (!case_thread_poll(t, &result, &error)) {
-            if (caught_signal) {
+            if (cli_caught_signal) {
                 fprintf(stderr, "furnace suite: rank %d (%s) stopped by signal %d while running case '%s'\n", me->rank,
-                        me->host, (int)caught_signal, fn_suite_case_name(session, (size_t)job));
+                        me->host, (int)cli_caught_signal, fn_suite_case_name(session, (size_t)job));
                 end_now();
             }
             pause_briefly();
@@ -541,7 +526,7 @@ int mpi_suite_main(int *argc, char ***argv, const char *suite_path, const fn_sui
     if (!mpi_start(argc, argv, &me)) {
         return EXIT_RUNTIME;
     }
-    catch_signals();
+    cli_catch_signals();
     fn_suite_options o = *options;
     if (o.threads == 0) {
         /* the host's cores shared by its ranks */

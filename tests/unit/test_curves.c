@@ -11,22 +11,6 @@
 #include "fn_curve.h"
 #include "test_geom.h"
 
-static fn_context *ctx;
-
-static int setup(void **state)
-{
-    (void)state;
-    ctx = fn_context_create();
-    return ctx ? 0 : -1;
-}
-
-static int teardown(void **state)
-{
-    (void)state;
-    fn_context_release(ctx);
-    return 0;
-}
-
 static double dist(fn_vec3 a, fn_vec3 b) { return fn_length(fn_sub(a, b)); }
 
 static void test_endpoints_interpolated(void **state)

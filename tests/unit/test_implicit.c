@@ -13,22 +13,6 @@
 #include "fn_implicit.h"
 #include "test_geom.h"
 
-static fn_context *ctx;
-
-static int setup(void **state)
-{
-    (void)state;
-    ctx = fn_context_create();
-    return ctx ? 0 : -1;
-}
-
-static int teardown(void **state)
-{
-    (void)state;
-    fn_context_release(ctx);
-    return 0;
-}
-
 static fn_ray ray(fn_vec3 o, fn_vec3 d) { return (fn_ray){o, d, 0.0f, INFINITY}; }
 
 static void expect_hit_n(const fn_implicit *s, fn_ray r, double t_expect, fn_vec3 n_expect, double tol, double ntol)

@@ -16,22 +16,6 @@
 #include "fn_patch.h"
 #include "test_geom.h"
 
-static fn_context *ctx;
-
-static int setup(void **state)
-{
-    (void)state;
-    ctx = fn_context_create();
-    return ctx ? 0 : -1;
-}
-
-static int teardown(void **state)
-{
-    (void)state;
-    fn_context_release(ctx);
-    return 0;
-}
-
 static fn_mesh *new_mesh(const float (*v)[3], uint32_t nv, const uint32_t *idx, const uint32_t *sizes, uint32_t nf)
 {
     fn_mesh *m = NULL;

@@ -20,22 +20,6 @@
 #include "fn_mesh_process.h"
 #include "test_geom.h"
 
-static fn_context *ctx;
-
-static int setup(void **state)
-{
-    (void)state;
-    ctx = fn_context_create();
-    return ctx ? 0 : -1;
-}
-
-static int teardown(void **state)
-{
-    (void)state;
-    fn_context_release(ctx);
-    return 0;
-}
-
 static fn_ray ray(fn_vec3 o, fn_vec3 d) { return (fn_ray){o, fn_normalize(d), 0.0f, INFINITY}; }
 
 /* The hit's t and normal, and the normal the surface view gives at the hit point. */

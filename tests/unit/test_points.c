@@ -14,22 +14,6 @@
 #include "fn_scene.h"
 #include "test_geom.h"
 
-static fn_context *ctx;
-
-static int setup(void **state)
-{
-    (void)state;
-    ctx = fn_context_create();
-    return ctx ? 0 : -1;
-}
-
-static int teardown(void **state)
-{
-    (void)state;
-    fn_context_release(ctx);
-    return 0;
-}
-
 static void test_read_points(void **state)
 {
     (void)state;
