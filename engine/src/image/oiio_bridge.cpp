@@ -13,6 +13,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <strings.h>
 #include <vector>
 
 namespace {
@@ -309,11 +310,45 @@ bool exr_headers_fit(const char *path, size_t max_bytes, std::string &why)
     }
 }
 
+// Whether a file with one of the extensions we read starts with that format's magic number:
+// OIIO's create() hands a file its reader rejects to every other reader it has (an empty .exr
+// reached the DICOM reader, seconds under ASan). Other extensions are not checked.
+bool magic_matches_extension(const char *path, std::string &why)
+{
+    static const struct { const char *ext, *format, *magic; size_t len; } formats[] = {
+        {".exr", "OpenEXR", "\x76\x2f\x31\x01", 4}, {".png", "PNG", "\x89PNG", 4},
+        {".jpg", "JPEG", "\xff\xd8\xff", 3},         {".jpeg", "JPEG", "\xff\xd8\xff", 3},
+        {".hdr", "Radiance HDR", "#?", 2}};
+    std::string name(path);
+    for (const auto &f : formats) {
+        size_t n = std::strlen(f.ext);
+        if (name.size() < n || strcasecmp(name.c_str() + name.size() - n, f.ext) != 0) {
+            continue;
+        }
+        std::unique_ptr<FILE, int (*)(FILE *)> file(std::fopen(path, "rb"), std::fclose);
+        if (!file) {
+            return true; // OIIO reports the missing file
+        }
+        unsigned char head[8] = {0};
+        size_t got = std::fread(head, 1, f.len, file.get());
+        if (got != f.len || std::memcmp(head, f.magic, f.len) != 0) {
+            why = std::string(f.format) + " file expected by its name, but it is " + (got == 0 ? "empty" : "not one");
+            return false;
+        }
+        return true;
+    }
+    return true;
+}
+
 // Opens with the reader the extension names only: ImageInput::open would hand a file that reader
 // rejects to every other format OIIO has (HEIF, TIFF, ...), which is slow and widens what a
 // broken file reaches. Without a known extension, OIIO guesses from the content.
 std::unique_ptr<OIIO::ImageInput> open_input(const char *path)
 {
+    std::string why;
+    if (!magic_matches_extension(path, why)) {
+        throw std::runtime_error(why);
+    }
     auto in = OIIO::ImageInput::create(path, false);
     if (!in) {
         return OIIO::ImageInput::open(path);
