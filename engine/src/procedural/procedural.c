@@ -57,6 +57,15 @@ static fn_status take_triangles(fn_context *ctx, const fn_mesh *m, fn_procedural
     return FN_OK;
 }
 
+/* Where a scene's camera looks from and to, its vertical field of view, and its light. */
+static void frame(fn_procedural *out, fn_vec3 eye, fn_vec3 target, float vfov_degrees, fn_vec3 light)
+{
+    out->eye = eye;
+    out->target = target;
+    out->vfov_degrees = vfov_degrees;
+    out->light = light;
+}
+
 /* Newell's teapot (z up) from its 32 bicubic patches. */
 static fn_status make_teapot(fn_context *ctx, uint32_t triangles, fn_procedural *out)
 {
@@ -68,10 +77,7 @@ static fn_status make_teapot(fn_context *ctx, uint32_t triangles, fn_procedural 
     fn_mesh_release(m);
     fn_patches_release(set);
     out->up = fn_v3(0.0f, 0.0f, 1.0f);
-    out->eye = fn_v3(1.5f, -8.0f, 4.5f);
-    out->target = fn_v3(0.2f, 0.0f, 1.2f);
-    out->vfov_degrees = 40.0f;
-    out->light = fn_v3(4.0f, -5.0f, 9.0f);
+    frame(out, fn_v3(1.5f, -8.0f, 4.5f), fn_v3(0.2f, 0.0f, 1.2f), 40.0f, fn_v3(4.0f, -5.0f, 9.0f));
     return st;
 }
 
@@ -99,10 +105,7 @@ static fn_status make_subdivided(fn_context *ctx, uint32_t triangles, fn_procedu
     fn_mesh_release(sub);
     fn_mesh_release(m);
     out->up = fn_v3(0.0f, 0.0f, 1.0f);
-    out->eye = fn_v3(2.5f, -3.5f, 2.2f);
-    out->target = fn_v3(0, 0, 0);
-    out->vfov_degrees = 45.0f;
-    out->light = fn_v3(3.0f, -3.0f, 6.0f);
+    frame(out, fn_v3(2.5f, -3.5f, 2.2f), fn_v3(0, 0, 0), 45.0f, fn_v3(3.0f, -3.0f, 6.0f));
     return st;
 }
 
@@ -220,18 +223,12 @@ fn_status fn_procedural_make(fn_context *ctx, const char *name, uint32_t triangl
     out->ntriangles = n;
     if (strcmp(name, "sphere") == 0) {
         make_sphere(out->triangles, sphere_rings_for(triangles), fn_v3(0, 0, 0), 1.0f);
-        out->eye = fn_v3(0.0f, 0.5f, -3.0f);
-        out->target = fn_v3(0, 0, 0);
-        out->vfov_degrees = 45.0f;
-        out->light = fn_v3(2.0f, 3.0f, -2.0f);
+        frame(out, fn_v3(0.0f, 0.5f, -3.0f), fn_v3(0, 0, 0), 45.0f, fn_v3(2.0f, 3.0f, -2.0f));
     } else if (strcmp(name, "stadium") == 0) {
         make_sphere(out->triangles, sphere_rings_for(triangles), fn_v3(0, 0, 0), 0.01f);
         make_box(out->triangles + (n - 12), fn_v3(-100.0f, -0.01f, -100.0f), fn_v3(100.0f, 49.99f, 100.0f));
         /* The camera frames the small dense object; the stadium fills the rest. */
-        out->eye = fn_v3(0.0f, 0.01f, -0.05f);
-        out->target = fn_v3(0, 0, 0);
-        out->vfov_degrees = 30.0f;
-        out->light = fn_v3(10.0f, 40.0f, -10.0f);
+        frame(out, fn_v3(0.0f, 0.01f, -0.05f), fn_v3(0, 0, 0), 30.0f, fn_v3(10.0f, 40.0f, -10.0f));
     } else if (strcmp(name, "soup") == 0) {
         fn_rng r = fn_rng_seeded(seed, 0x50a9);
         for (uint32_t i = 0; i < n; ++i) {
@@ -243,16 +240,10 @@ fn_status fn_procedural_make(fn_context *ctx, const char *name, uint32_t triangl
             }
             out->triangles[i] = (fn_triangle){v[0], v[1], v[2]};
         }
-        out->eye = fn_v3(0.5f, 0.5f, -1.2f);
-        out->target = fn_v3(0.5f, 0.5f, 0.5f);
-        out->vfov_degrees = 45.0f;
-        out->light = fn_v3(0.5f, 2.0f, -0.5f);
+        frame(out, fn_v3(0.5f, 0.5f, -1.2f), fn_v3(0.5f, 0.5f, 0.5f), 45.0f, fn_v3(0.5f, 2.0f, -0.5f));
     } else {
         make_cornell(out->triangles);
-        out->eye = fn_v3(278, 273, -800);
-        out->target = fn_v3(278, 273, 0);
-        out->vfov_degrees = 39.3077f;
-        out->light = fn_v3(278, 548, 279.5f);
+        frame(out, fn_v3(278, 273, -800), fn_v3(278, 273, 0), 39.3077f, fn_v3(278, 548, 279.5f));
     }
     return FN_OK;
 }
