@@ -15,7 +15,7 @@ dir=${2:-$root/build/fuzz}
 targets=${FUZZ_TARGETS:-fuzz_scene fuzz_mesh_obj fuzz_mesh_ply fuzz_exr}
 models=/usr/share/assimp/models
 
-cmake -S "$root" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFURNACE_FUZZ=ON \
+cmake -S "$root" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFURNACE_FUZZ=ON -DFURNACE_WERROR=ON \
       -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ >/dev/null
 # shellcheck disable=SC2086
 cmake --build "$dir" -j "$(nproc)" --target $targets >/dev/null

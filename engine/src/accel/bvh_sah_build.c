@@ -71,21 +71,14 @@ static inline void empty_bounds(float *lo, float *hi)
     }
 }
 
-static inline void grow(float *lo, float *hi, const float *plo, const float *phi)
-{
-    for (int a = 0; a < 3; ++a) {
-        lo[a] = plo[a] < lo[a] ? plo[a] : lo[a];
-        hi[a] = phi[a] > hi[a] ? phi[a] : hi[a];
-    }
-}
-
 /* The ref's lo (lane 3 cleared of the id) and hi as vectors. */
 static inline __m128 ref_lo(const sah_ref *r)
 {
     return _mm_and_ps(_mm_load_ps(r->lo), _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1)));
 }
 
-/* The same comparisons as grow and key_of, four lanes at once (lane 3 stays 0 or empty). */
+/* The ref grown into the bounds and its key (lo + hi, as key_of) into the key bounds, four lanes at
+ * once (lane 3 stays 0 or empty). */
 static inline void grow_ref(sah_bounds *b, const sah_ref *r)
 {
     __m128 lo = ref_lo(r), hi = _mm_load_ps(r->hi), k = _mm_add_ps(lo, hi);

@@ -337,15 +337,6 @@ typedef struct wide_entry {
     uint32_t ref, count;
 } wide_entry;
 
-static inline void order(wide_entry *a, wide_entry *b)
-{
-    if (b->t < a->t) {
-        wide_entry tmp = *a;
-        *a = *b;
-        *b = tmp;
-    }
-}
-
 /* One lane of fn_intersect_triangle, the same operations in the same order. */
 static inline bool tri_lane(const prim_packet *pk, int k, const fn_ray *ray, float *t, float *u, float *v)
 {
