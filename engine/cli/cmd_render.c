@@ -2,7 +2,6 @@
 #define _GNU_SOURCE
 #include <errno.h>
 #include <math.h>
-#include <omp.h>
 #include <signal.h>
 #include <time.h>
 #include <getopt.h>
@@ -433,7 +432,7 @@ int cmd_render(int argc, char **argv)
     }
     bool distributed = false;
     char hosts[1024] = "";
-    int rank = 0, nranks = 1, local_ranks = 1;
+    int rank = 0, nranks = 1;
     char host[256] = "";
 #ifdef FURNACE_MPI
     mpi_ranks me = {0};
@@ -442,7 +441,7 @@ int cmd_render(int argc, char **argv)
             return EXIT_RUNTIME;
         }
         distributed = true;
-        rank = me.rank, nranks = me.nranks, local_ranks = me.local_ranks;
+        rank = me.rank, nranks = me.nranks;
         snprintf(host, sizeof host, "%s", me.host);
     }
 #endif
@@ -554,11 +553,11 @@ int cmd_render(int argc, char **argv)
     }
 #endif
     int threads = o.threads > 0 ? (int)o.threads : 0;
+#ifdef FURNACE_MPI
     if (distributed && threads == 0) {
-        /* ranks of one host share its cores */
-        threads = omp_get_num_procs() / local_ranks;
-        threads = threads > 0 ? threads : 1;
+        threads = mpi_default_threads(&me); /* ranks of one host share its cores */
     }
+#endif
     fn_render_stats rs = {0};
     double render_start = now_seconds();
     job.last_checkpoint = render_start;
@@ -708,6 +707,5 @@ int cmd_render(int argc, char **argv)
         mpi_finish();
     }
 #endif
-    (void)local_ranks;
     return st == FN_OK ? EXIT_OK : EXIT_RUNTIME;
 }

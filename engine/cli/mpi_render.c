@@ -4,6 +4,7 @@
 
 #include <inttypes.h>
 #include <mpi.h>
+#include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -240,6 +241,25 @@ void mpi_hosts(char *out, size_t cap)
         r = last + 1;
     }
     free(all);
+}
+
+int mpi_default_threads(const mpi_ranks *me)
+{
+    long online = sysconf(_SC_NPROCESSORS_ONLN);
+    int share = (int)(online > 0 ? online : 1) / (me->local_ranks > 0 ? me->local_ranks : 1);
+    share = share > 0 ? share : 1;
+    /* omp_get_num_procs counts the CPUs this process may run on: fewer when mpirun binds it */
+    int allowed = omp_get_num_procs();
+    if (allowed < share) {
+        if (me->rank == 0) {
+            fprintf(stderr,
+                    "furnace: mpirun bound rank 0 to %d of %s's %ld CPUs, so each rank renders with %d thread%s; "
+                    "with mpirun --bind-to none each rank there would use %d\n",
+                    allowed, me->host, online, allowed, allowed == 1 ? "" : "s", share);
+        }
+        return allowed > 0 ? allowed : 1;
+    }
+    return share;
 }
 
 void mpi_finish(void) { MPI_Finalize(); }

@@ -38,6 +38,9 @@ bool mpi_reduce_films(const mpi_ranks *me, const fn_sample_block *blocks, fn_fil
 bool mpi_broadcast_ok(bool ok);
 /* On rank 0: "HOST (ranks a-b), ..." of every rank's host, in rank order; collective. */
 void mpi_hosts(char *out, size_t cap);
+/* Threads per rank when none are asked for: the host's CPUs shared by its ranks, but no more than
+ * mpirun's binding lets the rank use (rank 0 says so when the binding is the limit). */
+int mpi_default_threads(const mpi_ranks *me);
 void mpi_finish(void);
 
 #endif

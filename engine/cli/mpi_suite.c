@@ -29,10 +29,11 @@ static double now_seconds(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* 1 ms: a waiting main thread must not spin a core the case needs. */
+/* 20 ms: a waiting main thread must not take time from the case threads (at 1 ms, waking a third
+ * thread on two cores slowed every case by about 30 % through OpenMP's barriers). */
 static void pause_briefly(void)
 {
-    struct timespec pause = {0, 1000000};
+    struct timespec pause = {0, 20000000};
     nanosleep(&pause, NULL);
 }
 
@@ -529,9 +530,7 @@ int mpi_suite_main(int *argc, char ***argv, const char *suite_path, const fn_sui
     cli_catch_signals();
     fn_suite_options o = *options;
     if (o.threads == 0) {
-        /* the host's cores shared by its ranks */
-        o.threads = omp_get_num_procs() / (me.local_ranks > 0 ? me.local_ranks : 1);
-        o.threads = o.threads > 0 ? o.threads : 1;
+        o.threads = mpi_default_threads(&me);
     }
     char hosts[1024] = "", workers[1100] = "";
     mpi_hosts(hosts, sizeof hosts);
