@@ -94,31 +94,6 @@ static fn_mesh *run(const char *op, const fn_mesh *in, fn_mesh_op_params p, fn_m
     return out;
 }
 
-/* A geodesic sphere of radius 1: the icosahedron, Loop-subdivided, projected. */
-static fn_mesh *icosphere(uint32_t levels)
-{
-    const float t = 1.6180339887f;
-    const float v[12][3] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                            {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-    static const uint32_t idx[60] = {0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4, 11, 10, 2,
-                                     10, 7, 6, 7, 1, 8, 3, 9, 4, 3, 4, 2, 3, 2, 6, 3, 6, 8, 3, 8, 9, 4, 9, 5,
-                                     2, 4, 11, 6, 2, 10, 8, 6, 7, 9, 8, 1};
-    uint32_t sizes[20];
-    for (int i = 0; i < 20; ++i) {
-        sizes[i] = 3;
-    }
-    fn_mesh *m = new_mesh(v, 12, idx, sizes, 20);
-    if (levels > 0) {
-        fn_mesh *s = run("loop", m, (fn_mesh_op_params){.levels = levels}, NULL);
-        fn_mesh_release(m);
-        m = s;
-    }
-    for (uint32_t i = 0; i < m->nvertices; ++i) {
-        m->positions[i] = fn_normalize(m->positions[i]);
-    }
-    return m;
-}
-
 static fn_mesh_topology topology(const fn_mesh *m)
 {
     fn_halfedge *he = NULL;

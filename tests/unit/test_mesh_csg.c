@@ -148,32 +148,6 @@ static void test_cube_minus_sphere(void **state)
     fn_implicit_release(s);
 }
 
-/* A geodesic sphere of radius 1: the icosahedron, Loop-subdivided, projected. */
-static fn_mesh *icosphere(uint32_t levels)
-{
-    const float g = 1.6180339887f;
-    const float v[12][3] = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
-                            {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
-    static const uint32_t idx[60] = {0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4, 11, 10, 2,
-                                     10, 7, 6, 7, 1, 8, 3, 9, 4, 3, 4, 2, 3, 2, 6, 3, 6, 8, 3, 8, 9, 4, 9, 5,
-                                     2, 4, 11, 6, 2, 10, 8, 6, 7, 9, 8, 1};
-    fn_mesh *m = NULL, *s = NULL;
-    assert_int_equal(fn_mesh_create(ctx, &m), FN_OK);
-    for (int i = 0; i < 12; ++i) {
-        assert_int_equal(fn_mesh_add_vertex(m, fn_v3(v[i][0], v[i][1], v[i][2]), NULL), FN_OK);
-    }
-    for (int f = 0; f < 20; ++f) {
-        assert_int_equal(fn_mesh_add_face(m, idx + 3 * f, 3), FN_OK);
-    }
-    fn_mesh_op_params p = {.levels = levels};
-    assert_int_equal(fn_mesh_process("loop", m, &p, &s, NULL), FN_OK);
-    fn_mesh_release(m);
-    for (uint32_t i = 0; i < s->nvertices; ++i) {
-        s->positions[i] = fn_normalize(s->positions[i]);
-    }
-    return s;
-}
-
 static void test_mesh_sphere_and_slab(void **state)
 {
     (void)state;
