@@ -92,23 +92,10 @@ static fn_status loop_step(const fn_mesh *m, double crease_angle, fn_mesh **out)
     return FN_OK;
 }
 
-/* Repeats one step `levels` times. Shared with catmull_clark.c's shape. */
 static fn_status loop_run(const fn_mesh *in, const fn_mesh_op_params *p, fn_mesh **out, fn_mesh_op_stats *stats)
 {
     (void)stats;
-    uint32_t levels = p->levels ? p->levels : 1;
-    fn_mesh *cur = NULL;
-    for (uint32_t i = 0; i < levels; ++i) {
-        fn_mesh *next = NULL;
-        fn_status st = loop_step(cur ? cur : in, p->crease_angle, &next);
-        fn_mesh_release(cur);
-        if (st != FN_OK) {
-            return st;
-        }
-        cur = next;
-    }
-    *out = cur;
-    return FN_OK;
+    return fn_mesh_op_repeat(in, p, loop_step, out);
 }
 
 const fn_mesh_op fn_mesh_op_loop = {"loop", loop_run};

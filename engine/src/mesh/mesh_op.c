@@ -111,3 +111,20 @@ fn_status fn_mesh_op_with_positions(const fn_mesh *m, const fn_dvec *pos, fn_mes
     *out = r;
     return FN_OK;
 }
+
+fn_status fn_mesh_op_repeat(const fn_mesh *in, const fn_mesh_op_params *p, fn_mesh_op_step step, fn_mesh **out)
+{
+    uint32_t levels = p->levels ? p->levels : 1;
+    fn_mesh *cur = NULL;
+    for (uint32_t i = 0; i < levels; ++i) {
+        fn_mesh *next = NULL;
+        fn_status st = step(cur ? cur : in, p->crease_angle, &next);
+        fn_mesh_release(cur);
+        if (st != FN_OK) {
+            return st;
+        }
+        cur = next;
+    }
+    *out = cur;
+    return FN_OK;
+}

@@ -41,4 +41,10 @@ fn_status fn_mesh_op_sharp_edges(const fn_mesh *m, const fn_halfedge *he, double
 /* A copy of the connectivity with new positions (for operations that keep it). */
 fn_status fn_mesh_op_with_positions(const fn_mesh *m, const fn_dvec *pos, fn_mesh **out);
 
+/* One subdivision step of a scheme, from in to a new *out, with its crease angle. */
+typedef fn_status (*fn_mesh_op_step)(const fn_mesh *in, double crease_angle, fn_mesh **out);
+
+/* Runs step p->levels times (at least once), each on the last one's result. */
+fn_status fn_mesh_op_repeat(const fn_mesh *in, const fn_mesh_op_params *p, fn_mesh_op_step step, fn_mesh **out);
+
 #endif
