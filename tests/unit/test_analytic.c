@@ -11,6 +11,12 @@
  *                    irradiance by Lambert's closed form for a polygon,
  *                    E = L/2 sum_i acos(u_i . u_i+1) n . normalize(u_i x u_i+1),
  *                    averaged over the same camera rays on a 16 x 16 grid per pixel.
+ *   two squares      the same patch under two square emitters of different power, so choosing a
+ *                    light by power and dividing by its probability must agree (direct light only).
+ *   sphere light     a diffuse plane under an emissive sphere wholly above its horizon, direct light
+ *                    only: the sphere irradiates like a point at its centre, E = pi L r^2 cos / D^2,
+ *                    so L_o = rho L r^2 h / D^3 (h the centre's height, D its distance). The sphere
+ *                    subtends a wide cone, so the MIS weights of BSDF samples that hit it matter.
  *
  * Tolerance: |image mean - answer| <= 3.89 standard errors of the mean (two-sided alpha = 1e-4 per
  * check), the error from the per-pixel variances of the means, plus a relative 1e-5 for float
@@ -20,8 +26,9 @@
  * degrees of freedom and the image's, summed over 64 pixels, about 960: the normal critical value
  * stays right for the image mean).
  *
- * Fails on the mutants no_light_cosine (polygon scene, path-nee) and no_rr_division
- * (point-in-sphere), among others (tests/mutants, ci/mutants.sh); test_wrong_intensity_rejected shows
+ * Fails on the mutants no_light_cosine (polygon scene, path-nee), no_rr_division
+ * (point-in-sphere), light_choice_uniform (two squares) and sphere_cone_pdf_half (sphere light,
+ * path and path-mis), among others (tests/mutants, ci/mutants.sh); test_wrong_intensity_rejected shows
  * that it rejects the intensity read as power (I / 4 pi). */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -148,22 +155,39 @@ static fn_scene *plane_under_environment(fn_context *ctx)
 }
 
 #define POLY_ALBEDO 0.8f
-#define POLY_RADIANCE 2.0f
-static const fn_vec3 light_square[4] = {{-0.5f, 1.0f, -0.5f}, {0.5f, 1.0f, -0.5f}, {0.5f, 1.0f, 0.5f},
-                                        {-0.5f, 1.0f, 0.5f}};
 
-static fn_scene *patch_under_square(fn_context *ctx)
+/* A square emitter in a plane y = const, emitting downwards. */
+typedef struct square_light {
+    fn_vec3 corner[4];
+    float radiance;
+} square_light;
+
+static square_light square_at(float x0, float x1, float z0, float z1, float y, float radiance)
+{
+    /* counter-clockwise seen from below */
+    return (square_light){{{x0, y, z0}, {x1, y, z0}, {x1, y, z1}, {x0, y, z1}}, radiance};
+}
+
+/* The square of the polygon scene, and the brighter, smaller, higher one the two-square scene adds
+ * (power 3.6 against 2, so choosing by power picks it 64 % of the time, not half). */
+static square_light polygon_light(int k)
+{
+    return k == 0 ? square_at(-0.5f, 0.5f, -0.5f, 0.5f, 1.0f, 2.0f) : square_at(1.9f, 2.5f, -0.3f, 0.3f, 1.5f, 10.0f);
+}
+
+static fn_scene *patch_under_squares(fn_context *ctx, int nlights)
 {
     fn_scene *s;
     assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
     fn_material_desc d = {.model = "diffuse", .diffuse = {.albedo = fn_rgb3(POLY_ALBEDO, POLY_ALBEDO, POLY_ALBEDO)}};
-    fn_material_desc e = {.model = "emission",
-                          .emission = {.radiance = fn_rgb3(POLY_RADIANCE, POLY_RADIANCE, POLY_RADIANCE)}};
-    uint32_t mat = test_add_material(s, ctx, d), light = test_add_material(s, ctx, e);
+    uint32_t mat = test_add_material(s, ctx, d);
     add_quad(s, fn_v3(-3, 0, -3), fn_v3(-3, 0, 3), fn_v3(3, 0, 3), fn_v3(3, 0, -3), mat);
-    /* emits downwards: counter-clockwise seen from below */
-    add_quad(s, light_square[0], light_square[1], light_square[2], light_square[3], light);
-    /* looking down past the light's edge at the receiver between x = 0.6 and 1.6 */
+    for (int k = 0; k < nlights; ++k) {
+        square_light l = polygon_light(k);
+        fn_material_desc e = {.model = "emission", .emission = {.radiance = fn_rgb3(l.radiance, l.radiance, l.radiance)}};
+        add_quad(s, l.corner[0], l.corner[1], l.corner[2], l.corner[3], test_add_material(s, ctx, e));
+    }
+    /* looking down past the first light's edge at the receiver between x = 0.6 and 1.6 */
     set_camera(ctx, s, fn_v3(1.1f, 0.9f, 0.0f), fn_v3(1.1f, 0.0f, 0.0f), fn_v3(0, 0, 1), 40.0f);
     assert_int_equal(fn_scene_commit(s), FN_OK);
     return s;
@@ -181,9 +205,30 @@ static double polygon_irradiance(fn_vec3 x, fn_vec3 n, const fn_vec3 *poly, int 
     return 0.5 * radiance * fabs(sum);
 }
 
-/* The exact image mean: the radiance rho E / pi at the points the camera's rays reach, on a
- * 16 x 16 grid per pixel. */
-static double polygon_answer(const fn_scene *s)
+#define SPHERE_ALBEDO 0.7f
+#define SPHERE_RADIANCE 3.0f
+static const fn_sphere emitter_sphere = {{0.0f, 2.0f, 0.0f}, 1.0f};
+
+static fn_scene *plane_under_sphere(fn_context *ctx)
+{
+    fn_scene *s;
+    assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
+    fn_material_desc d = {.model = "diffuse", .diffuse = {.albedo = fn_rgb3(SPHERE_ALBEDO, SPHERE_ALBEDO, SPHERE_ALBEDO)}};
+    fn_material_desc e = {.model = "emission",
+                          .emission = {.radiance = fn_rgb3(SPHERE_RADIANCE, SPHERE_RADIANCE, SPHERE_RADIANCE)}};
+    uint32_t mat = test_add_material(s, ctx, d), light = test_add_material(s, ctx, e);
+    add_quad(s, fn_v3(-10, 0, -10), fn_v3(-10, 0, 10), fn_v3(10, 0, 10), fn_v3(10, 0, -10), mat);
+    assert_int_equal(fn_scene_add_sphere(s, &emitter_sphere, light), FN_OK);
+    /* below the sphere's bottom (y = 1), looking down at the receiver around x = 1.5 */
+    set_camera(ctx, s, fn_v3(1.5f, 0.9f, 0.0f), fn_v3(1.5f, 0.0f, 0.0f), fn_v3(0, 0, 1), 40.0f);
+    assert_int_equal(fn_scene_commit(s), FN_OK);
+    return s;
+}
+
+/* The exact image mean of a scene whose camera looks at the plane y = 0 and sees nothing else: the
+ * radiance rho E / pi at the points the camera's rays reach, on a 16 x 16 grid per pixel, with E
+ * from nlights squares (nlights > 0) or from the sphere (nlights 0). */
+static double plane_answer(const fn_scene *s, int nlights)
 {
     const fn_camera *cam = fn_scene_camera(s);
     double sum = 0.0;
@@ -193,7 +238,15 @@ static double polygon_answer(const fn_scene *s)
             fn_ray r = fn_camera_ray(cam, (x + 0.5f) / 16.0f, (y + 0.5f) / 16.0f);
             float t = -r.org.y / r.dir.y;
             fn_vec3 p = fn_add(r.org, fn_scale(r.dir, t));
-            sum += POLY_ALBEDO / 3.14159265358979323846 * polygon_irradiance(p, fn_v3(0, 1, 0), light_square, 4, POLY_RADIANCE);
+            if (nlights == 0) {
+                fn_vec3 c = fn_sub(emitter_sphere.centre, p);
+                double dist = sqrt((double)fn_dot(c, c)), rad = emitter_sphere.radius;
+                sum += SPHERE_ALBEDO * SPHERE_RADIANCE * rad * rad * c.y / (dist * dist * dist);
+            }
+            for (int k = 0; k < nlights; ++k) {
+                square_light l = polygon_light(k);
+                sum += POLY_ALBEDO / 3.14159265358979323846 * polygon_irradiance(p, fn_v3(0, 1, 0), l.corner, 4, l.radiance);
+            }
             n++;
         }
     }
@@ -207,8 +260,10 @@ static void test_integrators(void **state)
     static const char *const all[] = {"path", "path-mis", "path-nee", "path-uniform-rr", "path-uniform", NULL};
     fn_scene *sphere = point_in_sphere(ctx, FN_PI);
     fn_scene *env = plane_under_environment(ctx);
-    fn_scene *poly = patch_under_square(ctx);
-    double poly_expected = polygon_answer(poly);
+    fn_scene *poly = patch_under_squares(ctx, 1);
+    fn_scene *two = patch_under_squares(ctx, 2);
+    fn_scene *ball = plane_under_sphere(ctx);
+    double poly_expected = plane_answer(poly, 1), two_expected = plane_answer(two, 2), ball_expected = plane_answer(ball, 0);
     char what[128];
     for (const char *const *name = all; *name; ++name) {
         bool finds_points = strncmp(*name, "path-uniform", 12) != 0;
@@ -223,10 +278,16 @@ static void test_integrators(void **state)
                            what));
         snprintf(what, sizeof what, "polygon, %s", *name);
         assert_true(agrees(render_mean(ctx, poly, "bvh", *name, 1, 256), poly_expected, what));
+        snprintf(what, sizeof what, "two squares, %s", *name);
+        assert_true(agrees(render_mean(ctx, two, "bvh", *name, 1, 256), two_expected, what));
+        snprintf(what, sizeof what, "sphere light, %s", *name);
+        assert_true(agrees(render_mean(ctx, ball, "bvh", *name, 1, 256), ball_expected, what));
     }
     fn_scene_release(sphere);
     fn_scene_release(env);
     fn_scene_release(poly);
+    fn_scene_release(two);
+    fn_scene_release(ball);
     fn_context_release(ctx);
 }
 
@@ -236,8 +297,8 @@ static void test_accelerators(void **state)
     fn_context *ctx = fn_context_create();
     fn_scene *sphere = point_in_sphere(ctx, FN_PI);
     fn_scene *env = plane_under_environment(ctx);
-    fn_scene *poly = patch_under_square(ctx);
-    double poly_expected = polygon_answer(poly);
+    fn_scene *poly = patch_under_squares(ctx, 1);
+    double poly_expected = plane_answer(poly, 1);
     char what[128];
     for (size_t k = 0; fn_accel_registered(k); ++k) {
         const char *name = fn_accel_registered(k);
@@ -261,8 +322,8 @@ static void test_samplers(void **state)
     fn_context *ctx = fn_context_create();
     fn_scene *sphere = point_in_sphere(ctx, FN_PI);
     fn_scene *env = plane_under_environment(ctx);
-    fn_scene *poly = patch_under_square(ctx);
-    double poly_expected = polygon_answer(poly);
+    fn_scene *poly = patch_under_squares(ctx, 1);
+    double poly_expected = plane_answer(poly, 1);
     static const char *const samplers[] = {"sobol", "zsobol"};
     static const char *const integrators[] = {"path", "path-nee", "path-uniform"};
     char what[128];
