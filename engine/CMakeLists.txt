@@ -39,7 +39,6 @@ add_library(furnace_engine STATIC
   src/lights/environment.c
   src/lights/area_triangle.c
   src/lights/area_sphere.c
-  src/lights/area_rectangle.c
   src/scene/scene_json_shapes.c
   src/curves/curve.c
   src/curves/bezier.c

@@ -1,6 +1,6 @@
 /* Chi-square goodness of fit (tests/unit/chi2.h) of every sampling routine of the foundation:
- * the hemisphere and sphere warps, the Lambertian BSDF, and emitter sampling of triangles,
- * rectangles and spheres seen from a point. 1e6 samples, 20 x 40 bins over (cos theta, phi), alpha = 0.01 with
+ * the hemisphere and sphere warps, the Lambertian BSDF, and emitter sampling of triangles and
+ * spheres seen from a point. 1e6 samples, 20 x 40 bins over (cos theta, phi), alpha = 0.01 with
  * Sidak correction over the tests of this file. Each test is also run on an injected bug and must
  * reject it (named beside each). */
 #include <setjmp.h>
@@ -14,9 +14,9 @@
 #include "test_support.h"
 
 #define NSAMPLES 1000000
-/* the passing tests below (6 warps, 2 Lambert, 4 lights; then per sampler 2 warps, 1 Lambert and 3
+/* the passing tests below (6 warps, 2 Lambert, 3 lights; then per sampler 2 warps, 1 Lambert and 2
  * lights), for the Sidak correction */
-#define NTESTS (12 + 3 * 6)
+#define NTESTS (11 + 3 * 5)
 
 static double alpha(void) { return chi2_sidak(0.01, NTESTS); }
 
@@ -142,11 +142,9 @@ static void test_lambert(void **state)
  * pdf is the sum over the emitter points along the direction of pmf r^2 / (|cos theta'| A), with
  * pmf / A = 1 / A_total for emitters of equal radiance (lights are picked by power). Sphere from
  * outside: uniform in the subtended cone, pdf 1 / (2 pi (1 - cos theta_max)) inside it. Sphere from
- * its centre: points by area, which must give uniform directions. Rectangle (a quad of two emissive
- * triangles): uniform in its solid angle, pdf 1 / S with S from the two triangles' solid angles by
- * Van Oosterom and Strackee's formula (not the spherical rectangle's angles the light uses). The pdfs here are computed
+ * its centre: points by area, which must give uniform directions. The pdfs here are computed
  * independently of src/lights/, and compared with fn_light_set_pdf_prim as well. */
-typedef enum light_mode { LIGHT_TRIANGLES, LIGHT_SPHERE_OUTSIDE, LIGHT_SPHERE_CENTRE, LIGHT_RECTANGLE } light_mode;
+typedef enum light_mode { LIGHT_TRIANGLES, LIGHT_SPHERE_OUTSIDE, LIGHT_SPHERE_CENTRE } light_mode;
 
 typedef struct light_case {
     const fn_scene *scene;
@@ -154,29 +152,9 @@ typedef struct light_case {
     light_mode mode;
     bool no_sqrt;   /* injected: triangle warp with b1 = 1 - u1 (no square root) */
     bool wrong_cone; /* injected: cone sampled with cos theta = 1 - u (1 - cos max)^2 */
-    bool skewed;     /* injected: the second coordinate squared (rectangle: not uniform in h) */
 } light_case;
 
 static const fn_sphere light_sphere = {{0.3f, 0.2f, 2.0f}, 0.8f};
-/* A rectangle, tilted and close to the receiver at (0.05, -0.1, 0), so that it subtends a wide
- * solid angle: corner, b = corner + (1.2, 0, 0.5), d = corner + (0, 0.9, 0) (perpendicular edges). */
-static const fn_vec3 rect[4] = {{-0.6f, -0.4f, 0.6f}, {0.6f, -0.4f, 1.1f}, {0.6f, 0.5f, 1.1f}, {-0.6f, 0.5f, 0.6f}};
-
-/* Solid angle of triangle (a, b, c) seen from x (Van Oosterom and Strackee 1983). */
-static double triangle_solid_angle(fn_vec3 x, fn_vec3 a, fn_vec3 b, fn_vec3 c)
-{
-    double r[3][3] = {{a.x - x.x, a.y - x.y, a.z - x.z}, {b.x - x.x, b.y - x.y, b.z - x.z}, {c.x - x.x, c.y - x.y, c.z - x.z}};
-    double l[3];
-    for (int i = 0; i < 3; ++i) {
-        l[i] = sqrt(r[i][0] * r[i][0] + r[i][1] * r[i][1] + r[i][2] * r[i][2]);
-    }
-#define DOT3(p, q) (r[p][0] * r[q][0] + r[p][1] * r[q][1] + r[p][2] * r[q][2])
-    double triple = r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1]) - r[0][1] * (r[1][0] * r[2][2] - r[1][2] * r[2][0]) +
-                    r[0][2] * (r[1][0] * r[2][1] - r[1][1] * r[2][0]);
-    double denom = l[0] * l[1] * l[2] + DOT3(0, 1) * l[2] + DOT3(0, 2) * l[1] + DOT3(1, 2) * l[0];
-#undef DOT3
-    return 2.0 * fabs(atan2(fabs(triple), denom));
-}
 
 static bool light_sample(void *user, fn_sampler_stream *samples, fn_vec3 *w)
 {
@@ -190,9 +168,6 @@ static bool light_sample(void *user, fn_sampler_stream *samples, fn_vec3 *w)
     }
     if (c->wrong_cone) {
         u1 = u1 * u1;
-    }
-    if (c->skewed) {
-        u2 = u2 * u2;
     }
     if (!fn_light_set_sample(fn_scene_lights(c->scene), c->x, u0, u1, u2, &ls)) {
         return false;
@@ -214,14 +189,6 @@ static double light_pdf(void *user, fn_vec3 w)
         double cos_w = fn_dot(fn_scale(d, (float)(1.0 / dist)), w);
         return cos_w > cos_max ? 1.0 / (2.0 * M_PI * (1.0 - cos_max)) : 0.0;
     }
-    if (c->mode == LIGHT_RECTANGLE) {
-        fn_triangle t1 = {rect[0], rect[1], rect[2]}, t2 = {rect[0], rect[2], rect[3]};
-        fn_ray r1 = {c->x, w, 0.0f, INFINITY}, r2 = r1;
-        float t, u, v;
-        bool inside = fn_intersect_triangle(&t1, &r1, &t, &u, &v) || fn_intersect_triangle(&t2, &r2, &t, &u, &v);
-        double solid = triangle_solid_angle(c->x, rect[0], rect[1], rect[2]) + triangle_solid_angle(c->x, rect[0], rect[2], rect[3]);
-        return inside ? 1.0 / solid : 0.0;
-    }
     const fn_prims *p = fn_scene_prims(c->scene);
     double area = fn_scene_emitter_area(c->scene), pdf = 0.0;
     for (uint32_t i = 0; i < fn_prims_count(p); ++i) {
@@ -236,19 +203,14 @@ static double light_pdf(void *user, fn_vec3 w)
     return pdf;
 }
 
-static fn_scene *light_scene(fn_context *ctx, light_mode mode)
+static fn_scene *light_scene(fn_context *ctx, bool sphere)
 {
-    bool sphere = mode == LIGHT_SPHERE_OUTSIDE || mode == LIGHT_SPHERE_CENTRE;
     fn_scene *s;
     assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
     fn_material_desc d = {.model = "emission", .emission = {.radiance = fn_rgb3(1, 1, 1), .two_sided = true}};
     uint32_t mat = test_add_material(s, ctx, d);
     if (sphere) {
         assert_int_equal(fn_scene_add_sphere(s, &light_sphere, mat), FN_OK);
-    } else if (mode == LIGHT_RECTANGLE) {
-        fn_triangle t1 = {rect[0], rect[1], rect[2]}, t2 = {rect[0], rect[2], rect[3]};
-        assert_int_equal(fn_scene_add_triangle(s, &t1, mat), FN_OK);
-        assert_int_equal(fn_scene_add_triangle(s, &t2, mat), FN_OK);
     } else {
         fn_triangle t1 = {fn_v3(-1, -0.5f, 1.5f), fn_v3(1.2f, -0.7f, 2.0f), fn_v3(0.1f, 1.3f, 1.2f)};
         fn_triangle t2 = {fn_v3(-2, -2, 3), fn_v3(-1, -2, 3), fn_v3(-2, -1, 2.5f)};
@@ -297,18 +259,16 @@ static void test_light_sampling(void **state)
 {
     (void)state;
     fn_context *ctx = fn_context_create();
-    for (int mode = LIGHT_TRIANGLES; mode <= LIGHT_RECTANGLE; ++mode) {
-        fn_scene *s = light_scene(ctx, mode);
+    for (int mode = LIGHT_TRIANGLES; mode <= LIGHT_SPHERE_CENTRE; ++mode) {
+        fn_scene *s = light_scene(ctx, mode != LIGHT_TRIANGLES);
         fn_vec3 x = mode == LIGHT_SPHERE_CENTRE ? light_sphere.centre : fn_v3(0.05f, -0.1f, 0.0f);
-        light_case c = {s, x, mode, false, false, false};
+        light_case c = {s, x, mode, false, false};
         /* Fine bins: the emitters cover a small solid angle. */
         chi2_result r = chi2_directions_sub(light_sample, light_pdf, &c, fn_v3(0, 0, 1), NSAMPLES, 100, 100, 24,
                                             30 + mode);
         assert_true(chi2_passes(&r, alpha(), mode == LIGHT_TRIANGLES ? "triangle lights"
                                              : mode == LIGHT_SPHERE_OUTSIDE ? "sphere light, cone"
-                                             : mode == LIGHT_RECTANGLE      ? "rectangle light, solid angle"
                                                                             : "sphere light, from inside"));
-        assert_int_equal(fn_light_set_count(fn_scene_lights(s)), mode == LIGHT_RECTANGLE ? 1 : mode == LIGHT_TRIANGLES ? 2 : 1);
         if (mode != LIGHT_SPHERE_CENTRE) {
             check_scene_pdf(&c);
         }
@@ -321,11 +281,6 @@ static void test_light_sampling(void **state)
             c.wrong_cone = true;
             r = chi2_directions_sub(light_sample, light_pdf, &c, fn_v3(0, 0, 1), NSAMPLES, 100, 100, 24, 41);
             assert_true(r.p_value < 1e-12); /* injected: a non-uniform cone */
-        }
-        if (mode == LIGHT_RECTANGLE) {
-            c.skewed = true;
-            r = chi2_directions_sub(light_sample, light_pdf, &c, fn_v3(0, 0, 1), NSAMPLES, 100, 100, 24, 42);
-            assert_true(r.p_value < 1e-12); /* injected: the second coordinate not uniform in h */
         }
         fn_scene_release(s);
     }
@@ -341,8 +296,7 @@ static void test_fed_by_each_sampler(void **state)
     fn_material *m;
     fn_material_desc d = {.model = "diffuse", .diffuse = {.albedo = fn_rgb3(0.7f, 0.5f, 0.3f)}};
     assert_int_equal(fn_material_create(ctx, &d, &m), FN_OK);
-    fn_scene *triangles = light_scene(ctx, LIGHT_TRIANGLES), *sphere = light_scene(ctx, LIGHT_SPHERE_OUTSIDE);
-    fn_scene *rectangle = light_scene(ctx, LIGHT_RECTANGLE);
+    fn_scene *triangles = light_scene(ctx, false), *sphere = light_scene(ctx, true);
     const char *names[] = {"independent", "sobol", "zsobol"};
     for (int k = 0; k < 3; ++k) {
         fn_sampler *s;
@@ -362,17 +316,13 @@ static void test_fed_by_each_sampler(void **state)
         r = chi2_directions_sampled(s, bsdf_sample, bsdf_pdf, &lambert, n, NSAMPLES, 20, 40, 4, 52);
         snprintf(what, sizeof what, "lambert, %s", names[k]);
         assert_true(chi2_passes(&r, alpha(), what));
-        light_case tri = {triangles, fn_v3(0.05f, -0.1f, 0.0f), LIGHT_TRIANGLES, false, false, false};
+        light_case tri = {triangles, fn_v3(0.05f, -0.1f, 0.0f), LIGHT_TRIANGLES, false, false};
         r = chi2_directions_sampled(s, light_sample, light_pdf, &tri, fn_v3(0, 0, 1), NSAMPLES, 100, 100, 24, 53);
         snprintf(what, sizeof what, "triangle lights, %s", names[k]);
         assert_true(chi2_passes(&r, alpha(), what));
-        light_case cone = {sphere, fn_v3(0.05f, -0.1f, 0.0f), LIGHT_SPHERE_OUTSIDE, false, false, false};
+        light_case cone = {sphere, fn_v3(0.05f, -0.1f, 0.0f), LIGHT_SPHERE_OUTSIDE, false, false};
         r = chi2_directions_sampled(s, light_sample, light_pdf, &cone, fn_v3(0, 0, 1), NSAMPLES, 100, 100, 24, 54);
         snprintf(what, sizeof what, "sphere light, cone, %s", names[k]);
-        assert_true(chi2_passes(&r, alpha(), what));
-        light_case quad = {rectangle, fn_v3(0.05f, -0.1f, 0.0f), LIGHT_RECTANGLE, false, false, false};
-        r = chi2_directions_sampled(s, light_sample, light_pdf, &quad, fn_v3(0, 0, 1), NSAMPLES, 100, 100, 24, 58);
-        snprintf(what, sizeof what, "rectangle light, %s", names[k]);
         assert_true(chi2_passes(&r, alpha(), what));
         if (k == 1) {
             warp_case wrong = {normals[0], 0, 1.0, true};
@@ -389,7 +339,6 @@ static void test_fed_by_each_sampler(void **state)
     }
     fn_scene_release(triangles);
     fn_scene_release(sphere);
-    fn_scene_release(rectangle);
     fn_material_release(m);
     fn_context_release(ctx);
 }

@@ -29,8 +29,6 @@ struct fn_light {
     const fn_triangle *triangle;
     const fn_sphere *sphere;
     const fn_material *material;
-    /* a rectangle of two triangles (prim and prim + 1): corner and edges; triangle is the first */
-    fn_vec3 rect_corner, rect_u, rect_v;
     float scene_radius; /* environment: radius of the scene's bounding sphere, for its power */
 };
 
@@ -39,11 +37,6 @@ extern const fn_light_ops fn_light_spot_ops;
 extern const fn_light_ops fn_light_environment_ops;
 extern const fn_light_ops fn_light_area_triangle_ops;
 extern const fn_light_ops fn_light_area_sphere_ops;
-extern const fn_light_ops fn_light_area_rectangle_ops;
-
-/* Whether t1 = (a, b, c) and t2 = (a, c, d), a quad as it is split, form a rectangle; if so its
- * corner a and edges b - a, d - a. */
-bool fn_light_rectangle_of(const fn_triangle *t1, const fn_triangle *t2, fn_vec3 *corner, fn_vec3 *u, fn_vec3 *v);
 
 fn_rgb fn_light_point_intensity(const fn_light_desc *light, fn_vec3 w);
 fn_rgb fn_light_spot_intensity(const fn_light_desc *light, fn_vec3 w);

@@ -130,17 +130,6 @@ static const fn_light_ops *ops_of(fn_light_kind kind)
 
 static float mean3(fn_rgb c) { return (c.r + c.g + c.b) / 3.0f; }
 
-/* Whether emissive triangle i and triangle i + 1 are one rectangular light: the same material and
- * a rectangle as a quad is split (sampled by solid angle, area_rectangle.c). */
-static bool is_rectangle(const fn_prims *prims, fn_prim_material_fn material_of, const void *user, uint32_t i)
-{
-    if (i + 1 >= prims->ntriangles || material_of(user, i) != material_of(user, i + 1)) {
-        return false;
-    }
-    fn_vec3 corner, u, v;
-    return fn_light_rectangle_of(&prims->triangles[i], &prims->triangles[i + 1], &corner, &u, &v);
-}
-
 fn_status fn_light_set_commit(fn_light_set *set, const fn_prims *prims, fn_prim_material_fn material_of,
                               const void *user)
 {
@@ -160,7 +149,6 @@ fn_status fn_light_set_commit(fn_light_set *set, const fn_prims *prims, fn_prim_
                                "implicit surfaces cannot emit (they are not sampled as lights)");
             }
             nemissive++;
-            i += is_rectangle(prims, material_of, user, i); /* its second triangle is the same light */
         }
     }
     uint32_t n = set->ndeclared + nemissive;
@@ -190,11 +178,9 @@ fn_status fn_light_set_commit(fn_light_set *set, const fn_prims *prims, fn_prim_
         if (!fn_material_is_emissive(m)) {
             continue;
         }
-        bool triangle = i < prims->ntriangles, rectangle = is_rectangle(prims, material_of, user, i);
+        bool triangle = i < prims->ntriangles;
         set->lights[k] = (fn_light){
-            .ops = rectangle  ? &fn_light_area_rectangle_ops
-                   : triangle ? &fn_light_area_triangle_ops
-                              : &fn_light_area_sphere_ops,
+            .ops = triangle ? &fn_light_area_triangle_ops : &fn_light_area_sphere_ops,
             .desc = {.kind = FN_LIGHT_AREA},
             .prim = i,
             .triangle = triangle ? &prims->triangles[i] : NULL,
@@ -202,14 +188,7 @@ fn_status fn_light_set_commit(fn_light_set *set, const fn_prims *prims, fn_prim_
             .material = m,
             .scene_radius = radius,
         };
-        set->light_of_prim[i] = k;
-        if (rectangle) {
-            fn_light *l = &set->lights[k];
-            fn_light_rectangle_of(&prims->triangles[i], &prims->triangles[i + 1], &l->rect_corner, &l->rect_u,
-                                  &l->rect_v);
-            set->light_of_prim[++i] = k;
-        }
-        k++;
+        set->light_of_prim[i] = k++;
     }
     set->nlights = n;
     set->nprims = nprims;
