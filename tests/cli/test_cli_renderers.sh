@@ -45,12 +45,17 @@ check "results give the command as run" grep -q "$furnace render $scene -o" <(jq
 check "the command case is measured like furnace's: z-test, slope, FLIP" \
     test "$(jq '.cases[1].final | (.z_accepted > 0.99 and .flip_hdr > 0)' "$res")" = true
 check "the command case has its images" test -s "$work/same/cases/001/render.exr" -a -s "$work/same/cases/001/zmap.png"
+# The ratio's arithmetic is test_harness's (hn_race on made-up cases). Here the two runs take a few
+# milliseconds each, so the ratio is the machine's load more than the renderers: it must exist and be
+# positive, or be null when the two cases' times do not overlap (the command's start-up is in its).
 ratio=$(jq '.race[0].efficiency_ratio' "$res")
-check "the race compares the two (efficiency ratio $ratio, same renderer: near 1)" \
-    awk -v r="$ratio" 'BEGIN { exit !(r > 0.25 && r < 4) }'
+check "the race pairs the two cases" test "$(jq -r '.race[0] | "\(.furnace) \(.other)"' "$res")" = \
+    "cornell-box/path/bvh cornell-box/command"
+check "the race gives a positive ratio, or null for disjoint times (efficiency ratio $ratio)" \
+    awk -v r="$ratio" 'BEGIN { exit !(r == "null" || r > 0) }'
 check "the furnace case carries its race ratio" test "$(jq '.cases[0].race.efficiency_ratio' "$res")" = "$ratio"
 check "the report has the race plot" test -s "$work/same/plots/race-0.svg"
-if command -v sqlite3 >/dev/null; then
+if command -v sqlite3 >/dev/null && [[ $ratio != null ]]; then
     check "the history keeps the race ratio" test -n "$(sqlite3 "$work/history.sqlite" \
         "select race_efficiency_ratio from case_results where name = 'cornell-box/path/bvh' and race_efficiency_ratio > 0")"
 fi
