@@ -11,8 +11,12 @@
  *   path-mis, path   both strategies for every vertex, weighted by the power heuristic (Veach 1997):
  *                    w_light = p_light^2 / (p_light^2 + p_bsdf^2) and the converse. Russian roulette.
  *
- * Russian roulette starts at the third bounce with survival probability min(1, max throughput)
- * and divides by it, so the estimator stays unbiased. Delta lights (point, spot) have no MIS. */
+ * Russian roulette starts at the third bounce with survival probability min(1, sqrt(max
+ * throughput)), as Cycles', and divides by it, so the estimator stays unbiased. The square root
+ * keeps more of the long paths that carry caustics and indirect light into dark corners: measured at
+ * equal time (64 spp, 3 seeds) it is 12 % more efficient than min(1, max throughput) on the Cornell
+ * box and 35-39 % on the spheres and glossy boxes (docs/samplers.md). Delta lights (point, spot)
+ * have no MIS. */
 #include "fn_mutant.h"
 #include "fn_sampling.h"
 #include "integrator_algo.h"
@@ -152,7 +156,7 @@ static fn_rgb trace(const fn_integrator *integ, const path_variant *v, const fn_
         previous_p = sp.p;
         float u_rr = fn_sample_1d(samples, FN_DIM_ROULETTE, depth);
         if (v->rr && depth + 1 >= RR_START_DEPTH) {
-            float survive = fminf(1.0f, fn_rgb_max(throughput));
+            float survive = fminf(1.0f, sqrtf(fn_rgb_max(throughput)));
             if (!(u_rr < survive)) {
                 break;
             }
