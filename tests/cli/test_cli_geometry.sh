@@ -55,6 +55,29 @@ log=$("$furnace" mesh simplify "$work/tet3.ply" --target 64 -o "$work/tet-s.obj"
 check "mesh simplify: $log" grep -Eq "tet-s.obj: [0-9]+ vertices, [0-9]+ edges, (63|64) faces .*closed manifold" <<<"$log"
 log=$("$furnace" mesh smooth "$work/cube2.obj" --iterations 5 -o "$work/cube-smooth.obj" 2>&1)
 check "mesh smooth keeps counts: $log" grep -q "cube-smooth.obj: 98 vertices, 192 edges, 96 faces" <<<"$log"
+
+# ... and the geometry they write, from hand-worked values (each operation's unit test is in test_mesh;
+# these see the same bugs through the command):
+# the largest of a vertex's three |coordinates| over vertices, and the largest smallest one (a corner)
+largest_abs='$1=="v"{for(i=2;i<=4;i++){a=($i<0?-$i:$i);if(a>m)m=a}}END{printf "%.6f",m}'
+corner_abs='$1=="v"{a=($2<0?-$2:$2);b=($3<0?-$3:$3);c=($4<0?-$4:$4);k=a;if(b<k)k=b;if(c<k)k=c;if(k>m)m=k}END{printf "%.6f",m}'
+# Catmull-Clark moves a cube's corner v to (F + 2R + (n - 3) v) / n with n = 3 faces: F, the mean of
+# its faces' centres, is v / 3 and R, the mean of its edges' midpoints, 2 v / 3, so v goes to 5 v / 9.
+"$furnace" mesh subdivide "$meshes/cube.obj" --levels 1 -o "$work/cube1.obj" >/dev/null 2>&1
+check "Catmull-Clark moves the cube's corners to 5/9 ($(awk "$corner_abs" "$work/cube1.obj"))" \
+    test "$(awk "$corner_abs" "$work/cube1.obj")" = 0.555556
+# Taubin's lambda | mu smoothing does not shrink: 5 iterations keep the size within 5 % (repeated
+# lambda steps alone, Laplacian smoothing, take 30 % off this mesh).
+before=$(awk "$largest_abs" "$work/cube2.obj") after=$(awk "$largest_abs" "$work/cube-smooth.obj")
+check "Taubin smoothing keeps the size ($before -> $after)" awk -v a="$before" -v b="$after" 'BEGIN { exit !(b > 0.95 * a && b < 1.05 * a) }'
+# QEM's error is a sum of squared distances to unit-normal planes: the largest reported must be of the
+# order of the largest squared distance a kept vertex moved (to the nearest original vertex).
+log=$("$furnace" mesh simplify "$work/tet3.ply" --target 64 -o "$work/tet-s.obj" 2>&1)
+"$furnace" mesh subdivide "$meshes/tetrahedron.obj" --levels 3 -o "$work/tet3.obj" >/dev/null 2>&1
+quadric=$(sed -nE 's/.*largest quadric error ([0-9.eE+-]+).*/\1/p' <<<"$log")
+moved=$(awk 'NR==FNR{if($1=="v"){n++;x[n]=$2;y[n]=$3;z[n]=$4};next} $1=="v"{b=1e30;for(i=1;i<=n;i++){d=($2-x[i])^2+($3-y[i])^2+($4-z[i])^2;if(d<b)b=d} if(b>m)m=b}END{printf "%.6g",m}' "$work/tet3.obj" "$work/tet-s.obj")
+check "QEM's largest error ($quadric) is a squared distance, within 10x of the largest squared move ($moved)" \
+    awk -v q="$quadric" -v d="$moved" 'BEGIN { exit !(q > 0.1 * d && q < 10 * d) }'
 rm -f "$work"/*.obj "$work"/*.ply
 expect 2 "expected an action" mesh "$meshes/cube.obj" -o "$work/x.obj"
 expect 2 "unknown action 'refine'" mesh refine "$meshes/cube.obj" -o "$work/x.obj"
