@@ -156,6 +156,36 @@ expect 1 "accelerator 'bvh' has no parameter 'lambda'" \
 expect 1 "does-not-exist.json: cannot open scene" trace "$data/does-not-exist.json" --rays "$work/rays.txt" "${o[@]}"
 expect 1 "cannot write '$work/out/no-such-dir/hits.txt'" \
     trace "$scene" --rays "$work/rays.txt" -o "$work/out/no-such-dir/hits.txt" --quiet
+# Implicit surfaces and spheres against closed forms (tests/data/closed-forms.json), rays straight
+# down from z = 5 at offset d from each shape's axis: the torus (R 1, r 0.4) at
+# t = 5 - sqrt(r^2 - (|d| - R)^2); the CSG sphere minus the bite of radius 0.5 centred 1 above it
+# on the bite's lower surface, z = 1 - sqrt(0.25 - d^2), for d < 0.5, else on the sphere,
+# z = sqrt(1 - d^2) (outside the bite for the offsets below); the SDF sphere and the sphere primitive
+# at z = sqrt(1 - d^2); misses outside. Sphere tracing stops within 1e-5 of the bounds' diagonal
+# (3.5e-5 here), which along a ray meeting the surface at cos 0.31 (d = 0.95) is 1.1e-4: t within 2e-4.
+closed=$data/closed-forms.json
+awk -v rays="$work/closed-rays.txt" -v answers="$work/closed-expected.txt" '
+     function shot(x, y, prim, z) {
+       printf "%s %s 5 0 0 -1 0 inf\n", x, y >rays
+       if (z == "miss") print "miss" >answers; else printf "%d %.6f\n", prim, 5 - z >answers
+     }
+     BEGIN {
+       n = split("0.1 0.65 0.8 1.0 1.35 1.45 2.0", t, " ")
+       for (i = 1; i <= n; i++) { q = (t[i] - 1)^2; shot(t[i], 0, 1, q < 0.16 ? sqrt(0.16 - q) : "miss") }
+       n = split("0 0.2 0.4 0.7 0.9 1.1", c, " ")
+       for (i = 1; i <= n; i++) { d = c[i]; shot(5 + d, 0, 2, d < 0.5 ? 1 - sqrt(0.25 - d * d) : d < 1 ? sqrt(1 - d * d) : "miss") }
+       n = split("0 0.3 0.6 0.95 1.05", s, " ")
+       for (i = 1; i <= n; i++) { d = s[i]; shot(-5 + d, 0, 3, d < 1 ? sqrt(1 - d * d) : "miss") }
+       for (i = 1; i <= n; i++) { d = s[i]; shot(d, 5, 0, d < 1 ? sqrt(1 - d * d) : "miss") }
+     }'
+"$furnace" trace "$closed" --rays "$work/closed-rays.txt" -o "$work/closed-hits.txt" --quiet
+check "closed forms: furnace trace writes an answer per ray" \
+    test "$(wc -l <"$work/closed-hits.txt")" -eq "$(wc -l <"$work/closed-expected.txt")"
+wrong=$(paste -d' ' "$work/closed-expected.txt" "$work/closed-hits.txt" | awk '
+    $1 == "miss" { if ($2 != "miss") print NR ": expected a miss, got " $0; next }
+    { d = $2 - $3; if ($4 != $1 || d > 2e-4 || d < -2e-4) print NR ": expected prim " $1 " t " $2 ", got t " $3 " prim " $4 }')
+check "closed forms: torus, CSG difference, SDF and sphere hits where the algebra puts them${wrong:+: $wrong}" test -z "$wrong"
+
 # Usage errors.
 expect 2 "--rays is required" trace "$scene" "${o[@]}"
 expect 2 "-o/--output is required" trace "$scene" --rays "$work/rays.txt"
