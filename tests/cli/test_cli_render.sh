@@ -43,4 +43,24 @@ if command -v oiiotool >/dev/null 2>&1; then
     check "render.replicas 4: header" grep -q 'furnace:replicas: "4"' <<<"$info"
 fi
 
+# An image texture renders as the linear albedo its sRGB texels decode to: tests/data/grey-128.png
+# (8-bit grey 128, sRGB 0.50196, linear 0.21586) on a plane that sees only a constant sky of
+# radiance 1, direct light only, so each pixel's radiance is the albedo; the same plane with a plain
+# albedo of 0.21586 is the reference, and furnace compare (both renders' variances) must accept it.
+grey=$(realpath "$(dirname "${BASH_SOURCE[0]}")/../data/grey-128.png")
+for kind in texture plain; do
+    if [[ $kind == texture ]]; then albedo='{"type": "image", "file": "'$grey'"}'; else albedo='[0.21586, 0.21586, 0.21586]'; fi
+    cat >"$work/$kind.json" <<EOF
+{"format": 1, "camera": {"eye": [0, 3, 0], "target": [0, 0, 0], "up": [0, 0, 1], "fov": 40, "width": 16, "height": 16},
+ "materials": {"m": {"type": "diffuse", "albedo": $albedo}},
+ "lights": [{"type": "environment", "radiance": [1, 1, 1]}],
+ "shapes": [{"type": "quad", "material": "m", "vertices": [[-10, 0, -10], [-10, 0, 10], [10, 0, 10], [10, 0, -10]]}]}
+EOF
+done
+"$furnace" render "$work/texture.json" --spp 64 --max-depth 1 --no-checkpoint --quiet -o "$work/texture.exr"
+"$furnace" render "$work/plain.json" --spp 256 --seed 2 --max-depth 1 --no-checkpoint --quiet -o "$work/plain.exr"
+log=$("$furnace" compare "$work/texture.exr" "$work/plain.exr" --allow-stale 2>&1)
+check "an sRGB image texture renders as its decoded linear albedo: $(grep -E 'pixels|whole' <<<"$log" | tr -s ' ')" \
+    grep -q '^PASS' <<<"$log"
+
 finish
