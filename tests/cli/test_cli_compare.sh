@@ -11,6 +11,19 @@ mkdir -p "$work/out" "$work/in"
     --max-depth 1
 "$furnace" render "$scenes/cornell-box.json" --size 16x16 --spp 4 --seed 1 -o "$work/in/small.exr" --quiet
 
+# The pixel level's critical value for a render whose variance comes from K = 4 replicas (3 degrees
+# of freedom) is Student's t_3 quantile, not the normal's: its two-sided tail, from t_3's closed-form
+# CDF, 1 - F(t) = (atan(1 / x) - x / (1 + x^2)) / pi with x = t / sqrt(3), must be the Sidak
+# per-channel alpha 1 - 0.99^(1 / 3072) of the 32 x 32 x 3 channels.
+"$furnace" render "$scenes/cornell-box.json" --size 32x32 --spp 16 --sampler sobol --replicas 4 --seed 2 \
+    -o "$work/in/replicas.exr" --quiet
+out=$("$furnace" compare "$work/in/replicas.exr" "$work/in/a.exr" --ref-dof 0)
+threshold=$(sed -nE 's/^pixels .* z threshold ([0-9.]+),.*/\1/p' <<<"$out")
+check "compare: replicas' 3 degrees of freedom are read from the header" grep -q "(test 3, reference 0;" <<<"$out"
+check "compare: the pixel threshold for 3 degrees of freedom ($threshold) is Student's t_3 quantile" \
+    awk -v t="$threshold" 'BEGIN { x = t / sqrt(3); tail = 2 * (atan2(1, x) - x / (1 + x * x)) / 3.14159265358979
+                                   alpha = 1 - exp(log(0.99) / 3072); r = tail / alpha; exit !(r > 0.99 && r < 1.01) }'
+
 # an image against itself agrees, with every output written
 check "compare: an image agrees with itself" "$furnace" compare "$work/in/a.exr" "$work/in/a.exr" \
     --json "$work/out/r.json" --diff "$work/out/d.png" --zmap "$work/out/z.png" --quiet
