@@ -13,6 +13,11 @@
  *                    averaged over the same camera rays on a 16 x 16 grid per pixel.
  *   two squares      the same patch under two square emitters of different power, so choosing a
  *                    light by power and dividing by its probability must agree (direct light only).
+ *   rough metal      a white GGX conductor plane under a constant sky, seen obliquely, direct light
+ *                    only: L_o = L times the directional albedo of the BSDF for each camera ray's wo,
+ *                    integral of D G2 / (4 cos_o) over the hemisphere, by a midpoint quadrature of
+ *                    Walter et al.'s D and the height-correlated Smith G2 (Heitz 2014) written out
+ *                    here, not the engine's.
  *   sphere light     a diffuse plane under an emissive sphere wholly above its horizon, direct light
  *                    only: the sphere irradiates like a point at its centre, E = pi L r^2 cos / D^2,
  *                    so L_o = rho L r^2 h / D^3 (h the centre's height, D its distance). The sphere
@@ -27,8 +32,8 @@
  * stays right for the image mean).
  *
  * Fails on the mutants no_light_cosine (polygon scene, path-nee), no_rr_division
- * (point-in-sphere), light_choice_uniform (two squares) and sphere_cone_pdf_half (sphere light,
- * path and path-mis), among others (tests/mutants, ci/mutants.sh); test_wrong_intensity_rejected shows
+ * (point-in-sphere), light_choice_uniform (two squares), sphere_cone_pdf_half (sphere light,
+ * path and path-mis), ggx_g2_drops_wi and ggx_alpha_linear (rough metal), among others (tests/mutants, ci/mutants.sh); test_wrong_intensity_rejected shows
  * that it rejects the intensity read as power (I / 4 pi). */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -225,6 +230,67 @@ static fn_scene *plane_under_sphere(fn_context *ctx)
     return s;
 }
 
+#define METAL_ROUGHNESS 0.7f /* alpha = roughness^2 = 0.49 */
+
+static fn_scene *metal_under_sky(fn_context *ctx)
+{
+    fn_scene *s;
+    assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
+    fn_material_desc d = {.model = "conductor", .conductor = {.specular = fn_rgb3(1, 1, 1), .roughness = METAL_ROUGHNESS}};
+    uint32_t mat = test_add_material(s, ctx, d);
+    add_quad(s, fn_v3(-10, 0, -10), fn_v3(-10, 0, 10), fn_v3(10, 0, 10), fn_v3(10, 0, -10), mat);
+    fn_light_desc l = {.kind = FN_LIGHT_ENVIRONMENT, .radiance = fn_rgb3(1, 1, 1)};
+    assert_int_equal(fn_scene_add_light(s, &l), FN_OK);
+    /* 60 degrees from the normal, a narrow view of the plane around the origin */
+    set_camera(ctx, s, fn_v3(0, 1.0f, 1.7320508f), fn_v3(0, 0, 0), fn_v3(0, 1, 0), 2.0f);
+    assert_int_equal(fn_scene_commit(s), FN_OK);
+    return s;
+}
+
+static double ggx_lambda(double cos_t, double alpha)
+{
+    double tan2 = (1.0 - cos_t * cos_t) / (cos_t * cos_t);
+    return 0.5 * (-1.0 + sqrt(1.0 + alpha * alpha * tan2));
+}
+
+/* Directional albedo of the white GGX conductor for cos_o = n.wo: the integral over the upper
+ * hemisphere of D(h) G2(wo, wi) / (4 cos_o) d(cos_i) d(phi), midpoint rule. */
+static double ggx_albedo(double cos_o, double alpha)
+{
+    const int nc = 400, np = 400;
+    double sin_o = sqrt(1.0 - cos_o * cos_o), a2 = alpha * alpha, sum = 0.0;
+    for (int i = 0; i < nc; ++i) {
+        double ci = (i + 0.5) / nc, si = sqrt(1.0 - ci * ci);
+        for (int j = 0; j < np; ++j) {
+            double phi = 2.0 * 3.14159265358979323846 * (j + 0.5) / np;
+            /* wo = (sin_o, 0, cos_o), wi = (si cos phi, si sin phi, ci); h = (wo + wi) / |wo + wi| */
+            double hx = sin_o + si * cos(phi), hy = si * sin(phi), hz = cos_o + ci;
+            double ch = hz / sqrt(hx * hx + hy * hy + hz * hz);
+            double t = (a2 - 1.0) * ch * ch + 1.0;
+            double dist = a2 / (3.14159265358979323846 * t * t);
+            double g2 = 1.0 / (1.0 + ggx_lambda(cos_o, alpha) + ggx_lambda(ci, alpha));
+            sum += dist * g2 / (4.0 * cos_o);
+        }
+    }
+    return sum * (2.0 * 3.14159265358979323846) / ((double)nc * np);
+}
+
+/* The metal scene's image mean: the albedo for the rays of a 2 x 2 grid per pixel (the view is
+ * narrow, so the albedo varies little across a pixel). */
+static double metal_answer(const fn_scene *s)
+{
+    const fn_camera *cam = fn_scene_camera(s);
+    double alpha = (double)METAL_ROUGHNESS * METAL_ROUGHNESS, sum = 0.0;
+    for (uint32_t y = 0; y < cam->height * 2; ++y) {
+        for (uint32_t x = 0; x < cam->width * 2; ++x) {
+            fn_ray r = fn_camera_ray(cam, (x + 0.5f) / 2.0f, (y + 0.5f) / 2.0f);
+            double len = sqrt((double)fn_dot(r.dir, r.dir));
+            sum += ggx_albedo(-r.dir.y / len, alpha);
+        }
+    }
+    return sum / (4.0 * cam->width * cam->height);
+}
+
 /* The exact image mean of a scene whose camera looks at the plane y = 0 and sees nothing else: the
  * radiance rho E / pi at the points the camera's rays reach, on a 16 x 16 grid per pixel, with E
  * from nlights squares (nlights > 0) or from the sphere (nlights 0). */
@@ -263,7 +329,9 @@ static void test_integrators(void **state)
     fn_scene *poly = patch_under_squares(ctx, 1);
     fn_scene *two = patch_under_squares(ctx, 2);
     fn_scene *ball = plane_under_sphere(ctx);
+    fn_scene *metal = metal_under_sky(ctx);
     double poly_expected = plane_answer(poly, 1), two_expected = plane_answer(two, 2), ball_expected = plane_answer(ball, 0);
+    double metal_expected = metal_answer(metal);
     char what[128];
     for (const char *const *name = all; *name; ++name) {
         bool finds_points = strncmp(*name, "path-uniform", 12) != 0;
@@ -282,12 +350,15 @@ static void test_integrators(void **state)
         assert_true(agrees(render_mean(ctx, two, "bvh", *name, 1, 256), two_expected, what));
         snprintf(what, sizeof what, "sphere light, %s", *name);
         assert_true(agrees(render_mean(ctx, ball, "bvh", *name, 1, 256), ball_expected, what));
+        snprintf(what, sizeof what, "rough metal, %s", *name);
+        assert_true(agrees(render_mean(ctx, metal, "bvh", *name, 1, 256), metal_expected, what));
     }
     fn_scene_release(sphere);
     fn_scene_release(env);
     fn_scene_release(poly);
     fn_scene_release(two);
     fn_scene_release(ball);
+    fn_scene_release(metal);
     fn_context_release(ctx);
 }
 
