@@ -18,6 +18,10 @@
  *                    integral of D G2 / (4 cos_o) over the hemisphere, by a midpoint quadrature of
  *                    Walter et al.'s D and the height-correlated Smith G2 (Heitz 2014) written out
  *                    here, not the engine's.
+ *   phong lobe       the same with a white Blinn-Phong lobe (exponent 8, no diffuse part) seen from
+ *                    straight above: its normalisation (Giesen 2009) makes the directional albedo 1
+ *                    at normal incidence; the answer is the quadrature of c(e) cos^e(theta_h) cos_i
+ *                    over the hemisphere for each camera ray.
  *   sphere light     a diffuse plane under an emissive sphere wholly above its horizon, direct light
  *                    only: the sphere irradiates like a point at its centre, E = pi L r^2 cos / D^2,
  *                    so L_o = rho L r^2 h / D^3 (h the centre's height, D its distance). The sphere
@@ -33,7 +37,8 @@
  *
  * Fails on the mutants no_light_cosine (polygon scene, path-nee), no_rr_division
  * (point-in-sphere), light_choice_uniform (two squares), sphere_cone_pdf_half (sphere light,
- * path and path-mis), ggx_g2_drops_wi and ggx_alpha_linear (rough metal), among others (tests/mutants, ci/mutants.sh); test_wrong_intensity_rejected shows
+ * path and path-mis), ggx_g2_drops_wi and ggx_alpha_linear (rough metal) and phong_pdf_exponent
+ * (phong lobe), among others (tests/mutants, ci/mutants.sh); test_wrong_intensity_rejected shows
  * that it rejects the intensity read as power (I / 4 pi). */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -275,9 +280,46 @@ static double ggx_albedo(double cos_o, double alpha)
     return sum * (2.0 * 3.14159265358979323846) / ((double)nc * np);
 }
 
-/* The metal scene's image mean: the albedo for the rays of a 2 x 2 grid per pixel (the view is
- * narrow, so the albedo varies little across a pixel). */
-static double metal_answer(const fn_scene *s)
+#define PHONG_EXPONENT 8.0
+
+static fn_scene *phong_under_sky(fn_context *ctx)
+{
+    fn_scene *s;
+    assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
+    fn_material_desc d = {.model = "phong",
+                          .phong = {.albedo = fn_rgb3(0, 0, 0), .specular = fn_rgb3(1, 1, 1), .exponent = (float)PHONG_EXPONENT}};
+    uint32_t mat = test_add_material(s, ctx, d);
+    add_quad(s, fn_v3(-10, 0, -10), fn_v3(-10, 0, 10), fn_v3(10, 0, 10), fn_v3(10, 0, -10), mat);
+    fn_light_desc l = {.kind = FN_LIGHT_ENVIRONMENT, .radiance = fn_rgb3(1, 1, 1)};
+    assert_int_equal(fn_scene_add_light(s, &l), FN_OK);
+    set_camera(ctx, s, fn_v3(0, 2, 0), fn_v3(0, 0, 0), fn_v3(0, 0, 1), 2.0f);
+    assert_int_equal(fn_scene_commit(s), FN_OK);
+    return s;
+}
+
+/* Directional albedo of the white Blinn-Phong lobe c(e) cos^e(theta_h) for cos_o = n.wo, with
+ * c(e) = (e + 2)(e + 4) / (8 pi (2^(-e/2) + e)): midpoint rule over (cos_i, phi). */
+static double phong_albedo(double cos_o, double e)
+{
+    const int nc = 400, np = 400;
+    const double pi = 3.14159265358979323846;
+    double c = (e + 2.0) * (e + 4.0) / (8.0 * pi * (pow(2.0, -0.5 * e) + e));
+    double sin_o = sqrt(1.0 - cos_o * cos_o), sum = 0.0;
+    for (int i = 0; i < nc; ++i) {
+        double ci = (i + 0.5) / nc, si = sqrt(1.0 - ci * ci);
+        for (int j = 0; j < np; ++j) {
+            double phi = 2.0 * pi * (j + 0.5) / np;
+            double hx = sin_o + si * cos(phi), hy = si * sin(phi), hz = cos_o + ci;
+            double ch = hz / sqrt(hx * hx + hy * hy + hz * hz);
+            sum += c * pow(ch, e) * ci;
+        }
+    }
+    return sum * 2.0 * pi / ((double)nc * np);
+}
+
+/* The image mean of the metal (or Phong) scene: the albedo for the rays of a 2 x 2 grid per pixel
+ * (the view is narrow, so the albedo varies little across a pixel). */
+static double metal_answer(const fn_scene *s, bool phong)
 {
     const fn_camera *cam = fn_scene_camera(s);
     double alpha = (double)METAL_ROUGHNESS * METAL_ROUGHNESS, sum = 0.0;
@@ -285,7 +327,8 @@ static double metal_answer(const fn_scene *s)
         for (uint32_t x = 0; x < cam->width * 2; ++x) {
             fn_ray r = fn_camera_ray(cam, (x + 0.5f) / 2.0f, (y + 0.5f) / 2.0f);
             double len = sqrt((double)fn_dot(r.dir, r.dir));
-            sum += ggx_albedo(-r.dir.y / len, alpha);
+            double cos_o = -r.dir.y / len;
+            sum += phong ? phong_albedo(cos_o, PHONG_EXPONENT) : ggx_albedo(cos_o, alpha);
         }
     }
     return sum / (4.0 * cam->width * cam->height);
@@ -329,9 +372,9 @@ static void test_integrators(void **state)
     fn_scene *poly = patch_under_squares(ctx, 1);
     fn_scene *two = patch_under_squares(ctx, 2);
     fn_scene *ball = plane_under_sphere(ctx);
-    fn_scene *metal = metal_under_sky(ctx);
+    fn_scene *metal = metal_under_sky(ctx), *phong = phong_under_sky(ctx);
     double poly_expected = plane_answer(poly, 1), two_expected = plane_answer(two, 2), ball_expected = plane_answer(ball, 0);
-    double metal_expected = metal_answer(metal);
+    double metal_expected = metal_answer(metal, false), phong_expected = metal_answer(phong, true);
     char what[128];
     for (const char *const *name = all; *name; ++name) {
         bool finds_points = strncmp(*name, "path-uniform", 12) != 0;
@@ -352,6 +395,8 @@ static void test_integrators(void **state)
         assert_true(agrees(render_mean(ctx, ball, "bvh", *name, 1, 256), ball_expected, what));
         snprintf(what, sizeof what, "rough metal, %s", *name);
         assert_true(agrees(render_mean(ctx, metal, "bvh", *name, 1, 256), metal_expected, what));
+        snprintf(what, sizeof what, "phong lobe, %s", *name);
+        assert_true(agrees(render_mean(ctx, phong, "bvh", *name, 1, 256), phong_expected, what));
     }
     fn_scene_release(sphere);
     fn_scene_release(env);
@@ -359,6 +404,7 @@ static void test_integrators(void **state)
     fn_scene_release(two);
     fn_scene_release(ball);
     fn_scene_release(metal);
+    fn_scene_release(phong);
     fn_context_release(ctx);
 }
 
