@@ -14,9 +14,9 @@
 #include "test_support.h"
 
 #define NSAMPLES 1000000
-/* the passing tests below (6 warps, 2 Lambert, 3 lights; then per sampler 2 warps, 1 Lambert and 2
+/* the passing tests below (6 warps, 2 Lambert, 4 lights; then per sampler 2 warps, 1 Lambert and 2
  * lights), for the Sidak correction */
-#define NTESTS (11 + 3 * 5)
+#define NTESTS (12 + 3 * 5)
 
 static double alpha(void) { return chi2_sidak(0.01, NTESTS); }
 
@@ -142,9 +142,10 @@ static void test_lambert(void **state)
  * pdf is the sum over the emitter points along the direction of pmf r^2 / (|cos theta'| A), with
  * pmf / A = 1 / A_total for emitters of equal radiance (lights are picked by power). Sphere from
  * outside: uniform in the subtended cone, pdf 1 / (2 pi (1 - cos theta_max)) inside it. Sphere from
- * its centre: points by area, which must give uniform directions. The pdfs here are computed
+ * its centre: points by area, which must give uniform directions. Environment: uniform over the
+ * sphere, 1 / (4 pi), and the density MIS asks of it (fn_light_set_environment_pdf) the same. The pdfs here are computed
  * independently of src/lights/, and compared with fn_light_set_pdf_prim as well. */
-typedef enum light_mode { LIGHT_TRIANGLES, LIGHT_SPHERE_OUTSIDE, LIGHT_SPHERE_CENTRE } light_mode;
+typedef enum light_mode { LIGHT_TRIANGLES, LIGHT_SPHERE_OUTSIDE, LIGHT_SPHERE_CENTRE, LIGHT_ENVIRONMENT } light_mode;
 
 typedef struct light_case {
     const fn_scene *scene;
@@ -179,7 +180,7 @@ static bool light_sample(void *user, fn_sampler_stream *samples, fn_vec3 *w)
 static double light_pdf(void *user, fn_vec3 w)
 {
     const light_case *c = user;
-    if (c->mode == LIGHT_SPHERE_CENTRE) {
+    if (c->mode == LIGHT_SPHERE_CENTRE || c->mode == LIGHT_ENVIRONMENT) {
         return 1.0 / (4.0 * M_PI);
     }
     if (c->mode == LIGHT_SPHERE_OUTSIDE) {
@@ -203,13 +204,17 @@ static double light_pdf(void *user, fn_vec3 w)
     return pdf;
 }
 
-static fn_scene *light_scene(fn_context *ctx, bool sphere)
+static fn_scene *light_scene(fn_context *ctx, light_mode mode)
 {
+    bool sphere = mode == LIGHT_SPHERE_OUTSIDE || mode == LIGHT_SPHERE_CENTRE;
     fn_scene *s;
     assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
     fn_material_desc d = {.model = "emission", .emission = {.radiance = fn_rgb3(1, 1, 1), .two_sided = true}};
     uint32_t mat = test_add_material(s, ctx, d);
-    if (sphere) {
+    if (mode == LIGHT_ENVIRONMENT) {
+        fn_light_desc l = {.kind = FN_LIGHT_ENVIRONMENT, .radiance = fn_rgb3(1, 1, 1)};
+        assert_int_equal(fn_scene_add_light(s, &l), FN_OK);
+    } else if (sphere) {
         assert_int_equal(fn_scene_add_sphere(s, &light_sphere, mat), FN_OK);
     } else {
         fn_triangle t1 = {fn_v3(-1, -0.5f, 1.5f), fn_v3(1.2f, -0.7f, 2.0f), fn_v3(0.1f, 1.3f, 1.2f)};
@@ -247,6 +252,7 @@ static void check_scene_pdf(const light_case *c)
                 own += fn_light_set_pdf_prim(fn_scene_lights(c->scene), c->x, i, sp.p, sp.n, w);
             }
         }
+        own += fn_light_set_environment_pdf(fn_scene_lights(c->scene), w);
         double expected = light_pdf((void *)c, w);
         if (!(fabs(own - expected) <= 1e-3 * expected)) print_error("mode %d: own %g expected %g\n", c->mode, own, expected);
         assert_true(fabs(own - expected) <= 1e-3 * expected);
@@ -259,8 +265,8 @@ static void test_light_sampling(void **state)
 {
     (void)state;
     fn_context *ctx = fn_context_create();
-    for (int mode = LIGHT_TRIANGLES; mode <= LIGHT_SPHERE_CENTRE; ++mode) {
-        fn_scene *s = light_scene(ctx, mode != LIGHT_TRIANGLES);
+    for (int mode = LIGHT_TRIANGLES; mode <= LIGHT_ENVIRONMENT; ++mode) {
+        fn_scene *s = light_scene(ctx, mode);
         fn_vec3 x = mode == LIGHT_SPHERE_CENTRE ? light_sphere.centre : fn_v3(0.05f, -0.1f, 0.0f);
         light_case c = {s, x, mode, false, false};
         /* Fine bins: the emitters cover a small solid angle. */
@@ -268,6 +274,7 @@ static void test_light_sampling(void **state)
                                             30 + mode);
         assert_true(chi2_passes(&r, alpha(), mode == LIGHT_TRIANGLES ? "triangle lights"
                                              : mode == LIGHT_SPHERE_OUTSIDE ? "sphere light, cone"
+                                             : mode == LIGHT_ENVIRONMENT    ? "environment"
                                                                             : "sphere light, from inside"));
         if (mode != LIGHT_SPHERE_CENTRE) {
             check_scene_pdf(&c);
@@ -296,7 +303,7 @@ static void test_fed_by_each_sampler(void **state)
     fn_material *m;
     fn_material_desc d = {.model = "diffuse", .diffuse = {.albedo = fn_rgb3(0.7f, 0.5f, 0.3f)}};
     assert_int_equal(fn_material_create(ctx, &d, &m), FN_OK);
-    fn_scene *triangles = light_scene(ctx, false), *sphere = light_scene(ctx, true);
+    fn_scene *triangles = light_scene(ctx, LIGHT_TRIANGLES), *sphere = light_scene(ctx, LIGHT_SPHERE_OUTSIDE);
     const char *names[] = {"independent", "sobol", "zsobol"};
     for (int k = 0; k < 3; ++k) {
         fn_sampler *s;
