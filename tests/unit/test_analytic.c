@@ -22,6 +22,9 @@
  *                    straight above: its normalisation (Giesen 2009) makes the directional albedo 1
  *                    at normal incidence; the answer is the quadrature of c(e) cos^e(theta_h) cos_i
  *                    over the hemisphere for each camera ray.
+ *   spot light       a diffuse plane under a spot light pointing down, faded in over its whole cone
+ *                    (blend 1, Cycles' smoothstep of the cosine), direct light only: at each point
+ *                    E = I cos_axis s((cos_axis - cos_half) / (1 - cos_half)) cos_surface / d^2.
  *   sphere light     a diffuse plane under an emissive sphere wholly above its horizon, direct light
  *                    only: the sphere irradiates like a point at its centre, E = pi L r^2 cos / D^2,
  *                    so L_o = rho L r^2 h / D^3 (h the centre's height, D its distance). The sphere
@@ -38,7 +41,7 @@
  * Fails on the mutants no_light_cosine (polygon scene, path-nee), no_rr_division
  * (point-in-sphere), light_choice_uniform (two squares), sphere_cone_pdf_half (sphere light,
  * path and path-mis), ggx_g2_drops_wi and ggx_alpha_linear (rough metal) and phong_pdf_exponent
- * (phong lobe), among others (tests/mutants, ci/mutants.sh); test_wrong_intensity_rejected shows
+ * (phong lobe) and spot_fade_linear (spot light), among others (tests/mutants, ci/mutants.sh); test_wrong_intensity_rejected shows
  * that it rejects the intensity read as power (I / 4 pi). */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -334,6 +337,46 @@ static double metal_answer(const fn_scene *s, bool phong)
     return sum / (4.0 * cam->width * cam->height);
 }
 
+#define SPOT_ALBEDO 0.6
+#define SPOT_INTENSITY 5.0f
+#define SPOT_HEIGHT 1.0f
+
+static fn_scene *plane_under_spot(fn_context *ctx)
+{
+    fn_scene *s;
+    assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
+    fn_material_desc d = {.model = "diffuse", .diffuse = {.albedo = fn_rgb3(SPOT_ALBEDO, SPOT_ALBEDO, SPOT_ALBEDO)}};
+    uint32_t mat = test_add_material(s, ctx, d);
+    add_quad(s, fn_v3(-10, 0, -10), fn_v3(-10, 0, 10), fn_v3(10, 0, 10), fn_v3(10, 0, -10), mat);
+    fn_light_desc l = {.kind = FN_LIGHT_SPOT, .position = fn_v3(0, SPOT_HEIGHT, 0), .direction = fn_v3(0, -1, 0),
+                       .intensity = fn_rgb3(SPOT_INTENSITY, SPOT_INTENSITY, SPOT_INTENSITY), .spot_size = 90.0f,
+                       .spot_blend = 1.0f};
+    assert_int_equal(fn_scene_add_light(s, &l), FN_OK);
+    /* looking down at x from about 0 to 1: the cone's centre to its edge on the plane */
+    set_camera(ctx, s, fn_v3(0.5f, 0.9f, 0.0f), fn_v3(0.5f, 0.0f, 0.0f), fn_v3(0, 0, 1), 60.0f);
+    assert_int_equal(fn_scene_commit(s), FN_OK);
+    return s;
+}
+
+/* rho / pi E at the plane's points the camera's rays reach, on a 16 x 16 grid per pixel. */
+static double spot_answer(const fn_scene *s)
+{
+    const fn_camera *cam = fn_scene_camera(s);
+    double cos_half = cos(45.0 * 3.14159265358979323846 / 180.0), sum = 0.0;
+    for (uint32_t y = 0; y < cam->height * 16; ++y) {
+        for (uint32_t x = 0; x < cam->width * 16; ++x) {
+            fn_ray r = fn_camera_ray(cam, (x + 0.5f) / 16.0f, (y + 0.5f) / 16.0f);
+            double t = -r.org.y / r.dir.y, px = r.org.x + t * r.dir.x, pz = r.org.z + t * r.dir.z;
+            double d2 = px * px + pz * pz + SPOT_HEIGHT * SPOT_HEIGHT, c = SPOT_HEIGHT / sqrt(d2);
+            if (c > cos_half) {
+                double f = (c - cos_half) / (1.0 - cos_half), smooth = f * f * (3.0 - 2.0 * f);
+                sum += SPOT_ALBEDO / 3.14159265358979323846 * SPOT_INTENSITY * c * smooth * c / d2;
+            }
+        }
+    }
+    return sum / (cam->width * cam->height * 256.0);
+}
+
 /* The exact image mean of a scene whose camera looks at the plane y = 0 and sees nothing else: the
  * radiance rho E / pi at the points the camera's rays reach, on a 16 x 16 grid per pixel, with E
  * from nlights squares (nlights > 0) or from the sphere (nlights 0). */
@@ -372,13 +415,16 @@ static void test_integrators(void **state)
     fn_scene *poly = patch_under_squares(ctx, 1);
     fn_scene *two = patch_under_squares(ctx, 2);
     fn_scene *ball = plane_under_sphere(ctx);
-    fn_scene *metal = metal_under_sky(ctx), *phong = phong_under_sky(ctx);
+    fn_scene *metal = metal_under_sky(ctx), *phong = phong_under_sky(ctx), *spot = plane_under_spot(ctx);
     double poly_expected = plane_answer(poly, 1), two_expected = plane_answer(two, 2), ball_expected = plane_answer(ball, 0);
     double metal_expected = metal_answer(metal, false), phong_expected = metal_answer(phong, true);
+    double spot_expected = spot_answer(spot);
     char what[128];
     for (const char *const *name = all; *name; ++name) {
         bool finds_points = strncmp(*name, "path-uniform", 12) != 0;
         if (finds_points) {
+            snprintf(what, sizeof what, "spot light, %s", *name);
+            assert_true(agrees(render_mean(ctx, spot, "bvh", *name, 1, 16), spot_expected, what));
             snprintf(what, sizeof what, "point-in-sphere, %s", *name);
             assert_true(agrees(render_mean(ctx, sphere, "bvh", *name, 64, 32), 1.0, what));
             snprintf(what, sizeof what, "point-in-sphere direct, %s", *name);
@@ -405,6 +451,7 @@ static void test_integrators(void **state)
     fn_scene_release(ball);
     fn_scene_release(metal);
     fn_scene_release(phong);
+    fn_scene_release(spot);
     fn_context_release(ctx);
 }
 
