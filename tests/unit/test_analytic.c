@@ -240,19 +240,25 @@ static fn_scene *plane_under_sphere(fn_context *ctx)
 
 #define METAL_ROUGHNESS 0.7f /* alpha = roughness^2 = 0.49 */
 
-static fn_scene *metal_under_sky(fn_context *ctx)
+/* A plane (normal +y) of the given material under a constant sky of radiance 1, seen from eye. */
+static fn_scene *plane_under_sky(fn_context *ctx, fn_material_desc d, fn_vec3 eye, fn_vec3 up, float fov)
 {
     fn_scene *s;
     assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
-    fn_material_desc d = {.model = "conductor", .conductor = {.specular = fn_rgb3(1, 1, 1), .roughness = METAL_ROUGHNESS}};
     uint32_t mat = test_add_material(s, ctx, d);
     add_quad(s, fn_v3(-10, 0, -10), fn_v3(-10, 0, 10), fn_v3(10, 0, 10), fn_v3(10, 0, -10), mat);
     fn_light_desc l = {.kind = FN_LIGHT_ENVIRONMENT, .radiance = fn_rgb3(1, 1, 1)};
     assert_int_equal(fn_scene_add_light(s, &l), FN_OK);
-    /* 60 degrees from the normal, a narrow view of the plane around the origin */
-    set_camera(ctx, s, fn_v3(0, 1.0f, 1.7320508f), fn_v3(0, 0, 0), fn_v3(0, 1, 0), 2.0f);
+    set_camera(ctx, s, eye, fn_v3(0, 0, 0), up, fov);
     assert_int_equal(fn_scene_commit(s), FN_OK);
     return s;
+}
+
+static fn_scene *metal_under_sky(fn_context *ctx)
+{
+    fn_material_desc d = {.model = "conductor", .conductor = {.specular = fn_rgb3(1, 1, 1), .roughness = METAL_ROUGHNESS}};
+    /* 60 degrees from the normal, a narrow view of the plane around the origin */
+    return plane_under_sky(ctx, d, fn_v3(0, 1.0f, 1.7320508f), fn_v3(0, 1, 0), 2.0f);
 }
 
 static double ggx_lambda(double cos_t, double alpha)
@@ -261,63 +267,53 @@ static double ggx_lambda(double cos_t, double alpha)
     return 0.5 * (-1.0 + sqrt(1.0 + alpha * alpha * tan2));
 }
 
-/* Directional albedo of the white GGX conductor for cos_o = n.wo: the integral over the upper
- * hemisphere of D(h) G2(wo, wi) / (4 cos_o) d(cos_i) d(phi), midpoint rule. */
-static double ggx_albedo(double cos_o, double alpha)
-{
-    const int nc = 400, np = 400;
-    double sin_o = sqrt(1.0 - cos_o * cos_o), a2 = alpha * alpha, sum = 0.0;
-    for (int i = 0; i < nc; ++i) {
-        double ci = (i + 0.5) / nc, si = sqrt(1.0 - ci * ci);
-        for (int j = 0; j < np; ++j) {
-            double phi = 2.0 * 3.14159265358979323846 * (j + 0.5) / np;
-            /* wo = (sin_o, 0, cos_o), wi = (si cos phi, si sin phi, ci); h = (wo + wi) / |wo + wi| */
-            double hx = sin_o + si * cos(phi), hy = si * sin(phi), hz = cos_o + ci;
-            double ch = hz / sqrt(hx * hx + hy * hy + hz * hz);
-            double t = (a2 - 1.0) * ch * ch + 1.0;
-            double dist = a2 / (3.14159265358979323846 * t * t);
-            double g2 = 1.0 / (1.0 + ggx_lambda(cos_o, alpha) + ggx_lambda(ci, alpha));
-            sum += dist * g2 / (4.0 * cos_o);
-        }
-    }
-    return sum * (2.0 * 3.14159265358979323846) / ((double)nc * np);
-}
+/* f(wo, wi) |cos_i| of a white lobe, given cos_o, cos_i and cos_h = n.h. */
+typedef double (*lobe_fn)(double cos_o, double cos_i, double cos_h, double param);
 
-#define PHONG_EXPONENT 8.0
-
-static fn_scene *phong_under_sky(fn_context *ctx)
-{
-    fn_scene *s;
-    assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
-    fn_material_desc d = {.model = "phong",
-                          .phong = {.albedo = fn_rgb3(0, 0, 0), .specular = fn_rgb3(1, 1, 1), .exponent = (float)PHONG_EXPONENT}};
-    uint32_t mat = test_add_material(s, ctx, d);
-    add_quad(s, fn_v3(-10, 0, -10), fn_v3(-10, 0, 10), fn_v3(10, 0, 10), fn_v3(10, 0, -10), mat);
-    fn_light_desc l = {.kind = FN_LIGHT_ENVIRONMENT, .radiance = fn_rgb3(1, 1, 1)};
-    assert_int_equal(fn_scene_add_light(s, &l), FN_OK);
-    set_camera(ctx, s, fn_v3(0, 2, 0), fn_v3(0, 0, 0), fn_v3(0, 0, 1), 2.0f);
-    assert_int_equal(fn_scene_commit(s), FN_OK);
-    return s;
-}
-
-/* Directional albedo of the white Blinn-Phong lobe c(e) cos^e(theta_h) for cos_o = n.wo, with
- * c(e) = (e + 2)(e + 4) / (8 pi (2^(-e/2) + e)): midpoint rule over (cos_i, phi). */
-static double phong_albedo(double cos_o, double e)
+/* The directional albedo for cos_o = n.wo: the integral of the lobe over the upper hemisphere,
+ * midpoint rule over (cos_i, phi) with wo = (sin_o, 0, cos_o), wi = (sin_i cos phi, sin_i sin phi,
+ * cos_i) and h = (wo + wi) / |wo + wi|. */
+static double directional_albedo(double cos_o, lobe_fn lobe, double param)
 {
     const int nc = 400, np = 400;
     const double pi = 3.14159265358979323846;
-    double c = (e + 2.0) * (e + 4.0) / (8.0 * pi * (pow(2.0, -0.5 * e) + e));
     double sin_o = sqrt(1.0 - cos_o * cos_o), sum = 0.0;
     for (int i = 0; i < nc; ++i) {
         double ci = (i + 0.5) / nc, si = sqrt(1.0 - ci * ci);
         for (int j = 0; j < np; ++j) {
             double phi = 2.0 * pi * (j + 0.5) / np;
             double hx = sin_o + si * cos(phi), hy = si * sin(phi), hz = cos_o + ci;
-            double ch = hz / sqrt(hx * hx + hy * hy + hz * hz);
-            sum += c * pow(ch, e) * ci;
+            sum += lobe(cos_o, ci, hz / sqrt(hx * hx + hy * hy + hz * hz), param);
         }
     }
     return sum * 2.0 * pi / ((double)nc * np);
+}
+
+/* The white GGX conductor: D(h) G2(wo, wi) / (4 cos_o cos_i) times cos_i. */
+static double ggx_lobe(double cos_o, double cos_i, double cos_h, double alpha)
+{
+    double a2 = alpha * alpha, t = (a2 - 1.0) * cos_h * cos_h + 1.0;
+    double dist = a2 / (3.14159265358979323846 * t * t);
+    double g2 = 1.0 / (1.0 + ggx_lambda(cos_o, alpha) + ggx_lambda(cos_i, alpha));
+    return dist * g2 / (4.0 * cos_o);
+}
+
+#define PHONG_EXPONENT 8.0
+
+static fn_scene *phong_under_sky(fn_context *ctx)
+{
+    fn_material_desc d = {.model = "phong",
+                          .phong = {.albedo = fn_rgb3(0, 0, 0), .specular = fn_rgb3(1, 1, 1), .exponent = (float)PHONG_EXPONENT}};
+    return plane_under_sky(ctx, d, fn_v3(0, 2, 0), fn_v3(0, 0, 1), 2.0f);
+}
+
+/* The white Blinn-Phong lobe c(e) cos^e(theta_h) times cos_i, with
+ * c(e) = (e + 2)(e + 4) / (8 pi (2^(-e/2) + e)). */
+static double phong_lobe(double cos_o, double cos_i, double cos_h, double e)
+{
+    (void)cos_o;
+    double c = (e + 2.0) * (e + 4.0) / (8.0 * 3.14159265358979323846 * (pow(2.0, -0.5 * e) + e));
+    return c * pow(cos_h, e) * cos_i;
 }
 
 /* The image mean of the metal (or Phong) scene: the albedo for the rays of a 2 x 2 grid per pixel
@@ -331,7 +327,7 @@ static double metal_answer(const fn_scene *s, bool phong)
             fn_ray r = fn_camera_ray(cam, (x + 0.5f) / 2.0f, (y + 0.5f) / 2.0f);
             double len = sqrt((double)fn_dot(r.dir, r.dir));
             double cos_o = -r.dir.y / len;
-            sum += phong ? phong_albedo(cos_o, PHONG_EXPONENT) : ggx_albedo(cos_o, alpha);
+            sum += phong ? directional_albedo(cos_o, phong_lobe, PHONG_EXPONENT) : directional_albedo(cos_o, ggx_lobe, alpha);
         }
     }
     return sum / (4.0 * cam->width * cam->height);
