@@ -152,19 +152,25 @@ static void add_quad(fn_scene *s, fn_vec3 a, fn_vec3 b, fn_vec3 c, fn_vec3 d, ui
 #define ENV_ALBEDO 0.6f
 #define ENV_RADIANCE 0.75f
 
-static fn_scene *plane_under_environment(fn_context *ctx)
+/* A plane (normal +y, counter-clockwise seen from above) of the given material under a constant
+ * sky of the given radiance, seen from eye looking at the origin. */
+static fn_scene *plane_under_sky(fn_context *ctx, fn_material_desc d, float radiance, fn_vec3 eye, fn_vec3 up, float fov)
 {
     fn_scene *s;
     assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
-    fn_material_desc d = {.model = "diffuse", .diffuse = {.albedo = fn_rgb3(ENV_ALBEDO, ENV_ALBEDO, ENV_ALBEDO)}};
     uint32_t mat = test_add_material(s, ctx, d);
-    /* normal +y (counter-clockwise seen from above) */
     add_quad(s, fn_v3(-10, 0, -10), fn_v3(-10, 0, 10), fn_v3(10, 0, 10), fn_v3(10, 0, -10), mat);
-    fn_light_desc l = {.kind = FN_LIGHT_ENVIRONMENT, .radiance = fn_rgb3(ENV_RADIANCE, ENV_RADIANCE, ENV_RADIANCE)};
+    fn_light_desc l = {.kind = FN_LIGHT_ENVIRONMENT, .radiance = fn_rgb3(radiance, radiance, radiance)};
     assert_int_equal(fn_scene_add_light(s, &l), FN_OK);
-    set_camera(ctx, s, fn_v3(0, 3, 0), fn_v3(0, 0, 0), fn_v3(0, 0, 1), 40.0f);
+    set_camera(ctx, s, eye, fn_v3(0, 0, 0), up, fov);
     assert_int_equal(fn_scene_commit(s), FN_OK);
     return s;
+}
+
+static fn_scene *plane_under_environment(fn_context *ctx)
+{
+    fn_material_desc d = {.model = "diffuse", .diffuse = {.albedo = fn_rgb3(ENV_ALBEDO, ENV_ALBEDO, ENV_ALBEDO)}};
+    return plane_under_sky(ctx, d, ENV_RADIANCE, fn_v3(0, 3, 0), fn_v3(0, 0, 1), 40.0f);
 }
 
 #define POLY_ALBEDO 0.8f
@@ -240,25 +246,11 @@ static fn_scene *plane_under_sphere(fn_context *ctx)
 
 #define METAL_ROUGHNESS 0.7f /* alpha = roughness^2 = 0.49 */
 
-/* A plane (normal +y) of the given material under a constant sky of radiance 1, seen from eye. */
-static fn_scene *plane_under_sky(fn_context *ctx, fn_material_desc d, fn_vec3 eye, fn_vec3 up, float fov)
-{
-    fn_scene *s;
-    assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
-    uint32_t mat = test_add_material(s, ctx, d);
-    add_quad(s, fn_v3(-10, 0, -10), fn_v3(-10, 0, 10), fn_v3(10, 0, 10), fn_v3(10, 0, -10), mat);
-    fn_light_desc l = {.kind = FN_LIGHT_ENVIRONMENT, .radiance = fn_rgb3(1, 1, 1)};
-    assert_int_equal(fn_scene_add_light(s, &l), FN_OK);
-    set_camera(ctx, s, eye, fn_v3(0, 0, 0), up, fov);
-    assert_int_equal(fn_scene_commit(s), FN_OK);
-    return s;
-}
-
 static fn_scene *metal_under_sky(fn_context *ctx)
 {
     fn_material_desc d = {.model = "conductor", .conductor = {.specular = fn_rgb3(1, 1, 1), .roughness = METAL_ROUGHNESS}};
     /* 60 degrees from the normal, a narrow view of the plane around the origin */
-    return plane_under_sky(ctx, d, fn_v3(0, 1.0f, 1.7320508f), fn_v3(0, 1, 0), 2.0f);
+    return plane_under_sky(ctx, d, 1.0f, fn_v3(0, 1.0f, 1.7320508f), fn_v3(0, 1, 0), 2.0f);
 }
 
 static double ggx_lambda(double cos_t, double alpha)
@@ -304,7 +296,7 @@ static fn_scene *phong_under_sky(fn_context *ctx)
 {
     fn_material_desc d = {.model = "phong",
                           .phong = {.albedo = fn_rgb3(0, 0, 0), .specular = fn_rgb3(1, 1, 1), .exponent = (float)PHONG_EXPONENT}};
-    return plane_under_sky(ctx, d, fn_v3(0, 2, 0), fn_v3(0, 0, 1), 2.0f);
+    return plane_under_sky(ctx, d, 1.0f, fn_v3(0, 2, 0), fn_v3(0, 0, 1), 2.0f);
 }
 
 /* The white Blinn-Phong lobe c(e) cos^e(theta_h) times cos_i, with
