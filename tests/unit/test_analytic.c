@@ -40,9 +40,9 @@
  *
  * Fails on the mutants no_light_cosine (polygon scene, path-nee), no_rr_division
  * (point-in-sphere), light_choice_uniform (two squares), sphere_cone_pdf_half (sphere light,
- * path and path-mis), ggx_g2_drops_wi and ggx_alpha_linear (rough metal) and phong_pdf_exponent
- * (phong lobe) and spot_fade_linear (spot light), among others (tests/mutants, ci/mutants.sh); test_wrong_intensity_rejected shows
- * that it rejects the intensity read as power (I / 4 pi). */
+ * path and path-mis), ggx_g2_drops_wi and ggx_alpha_linear (rough metal), phong_pdf_exponent
+ * (phong lobe) and spot_fade_linear (spot light), among others (tests/mutants, ci/mutants.sh);
+ * test_wrong_intensity_rejected shows that it rejects the intensity read as power (I / 4 pi). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -152,14 +152,28 @@ static void add_quad(fn_scene *s, fn_vec3 a, fn_vec3 b, fn_vec3 c, fn_vec3 d, ui
 #define ENV_ALBEDO 0.6f
 #define ENV_RADIANCE 0.75f
 
-/* A plane (normal +y, counter-clockwise seen from above) of the given material under a constant
- * sky of the given radiance, seen from eye looking at the origin. */
-static fn_scene *plane_under_sky(fn_context *ctx, fn_material_desc d, float radiance, fn_vec3 eye, fn_vec3 up, float fov)
+/* A new scene holding the square y = 0, |x|, |z| <= half, of material d, normal +y
+ * (counter-clockwise seen from above): the receiver of the scenes below. */
+static fn_scene *scene_with_plane(fn_context *ctx, fn_material_desc d, float half)
 {
     fn_scene *s;
     assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
     uint32_t mat = test_add_material(s, ctx, d);
-    add_quad(s, fn_v3(-10, 0, -10), fn_v3(-10, 0, 10), fn_v3(10, 0, 10), fn_v3(10, 0, -10), mat);
+    add_quad(s, fn_v3(-half, 0, -half), fn_v3(-half, 0, half), fn_v3(half, 0, half), fn_v3(half, 0, -half), mat);
+    return s;
+}
+
+static fn_material_desc diffuse_grey(double albedo)
+{
+    float a = (float)albedo;
+    return (fn_material_desc){.model = "diffuse", .diffuse = {.albedo = fn_rgb3(a, a, a)}};
+}
+
+/* The plane of material d under a constant sky of the given radiance, seen from eye looking at the
+ * origin. */
+static fn_scene *plane_under_sky(fn_context *ctx, fn_material_desc d, float radiance, fn_vec3 eye, fn_vec3 up, float fov)
+{
+    fn_scene *s = scene_with_plane(ctx, d, 10.0f);
     fn_light_desc l = {.kind = FN_LIGHT_ENVIRONMENT, .radiance = fn_rgb3(radiance, radiance, radiance)};
     assert_int_equal(fn_scene_add_light(s, &l), FN_OK);
     set_camera(ctx, s, eye, fn_v3(0, 0, 0), up, fov);
@@ -169,8 +183,7 @@ static fn_scene *plane_under_sky(fn_context *ctx, fn_material_desc d, float radi
 
 static fn_scene *plane_under_environment(fn_context *ctx)
 {
-    fn_material_desc d = {.model = "diffuse", .diffuse = {.albedo = fn_rgb3(ENV_ALBEDO, ENV_ALBEDO, ENV_ALBEDO)}};
-    return plane_under_sky(ctx, d, ENV_RADIANCE, fn_v3(0, 3, 0), fn_v3(0, 0, 1), 40.0f);
+    return plane_under_sky(ctx, diffuse_grey(ENV_ALBEDO), ENV_RADIANCE, fn_v3(0, 3, 0), fn_v3(0, 0, 1), 40.0f);
 }
 
 #define POLY_ALBEDO 0.8f
@@ -196,11 +209,7 @@ static square_light polygon_light(int k)
 
 static fn_scene *patch_under_squares(fn_context *ctx, int nlights)
 {
-    fn_scene *s;
-    assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
-    fn_material_desc d = {.model = "diffuse", .diffuse = {.albedo = fn_rgb3(POLY_ALBEDO, POLY_ALBEDO, POLY_ALBEDO)}};
-    uint32_t mat = test_add_material(s, ctx, d);
-    add_quad(s, fn_v3(-3, 0, -3), fn_v3(-3, 0, 3), fn_v3(3, 0, 3), fn_v3(3, 0, -3), mat);
+    fn_scene *s = scene_with_plane(ctx, diffuse_grey(POLY_ALBEDO), 3.0f);
     for (int k = 0; k < nlights; ++k) {
         square_light l = polygon_light(k);
         fn_material_desc e = {.model = "emission", .emission = {.radiance = fn_rgb3(l.radiance, l.radiance, l.radiance)}};
@@ -230,14 +239,10 @@ static const fn_sphere emitter_sphere = {{0.0f, 2.0f, 0.0f}, 1.0f};
 
 static fn_scene *plane_under_sphere(fn_context *ctx)
 {
-    fn_scene *s;
-    assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
-    fn_material_desc d = {.model = "diffuse", .diffuse = {.albedo = fn_rgb3(SPHERE_ALBEDO, SPHERE_ALBEDO, SPHERE_ALBEDO)}};
+    fn_scene *s = scene_with_plane(ctx, diffuse_grey(SPHERE_ALBEDO), 10.0f);
     fn_material_desc e = {.model = "emission",
                           .emission = {.radiance = fn_rgb3(SPHERE_RADIANCE, SPHERE_RADIANCE, SPHERE_RADIANCE)}};
-    uint32_t mat = test_add_material(s, ctx, d), light = test_add_material(s, ctx, e);
-    add_quad(s, fn_v3(-10, 0, -10), fn_v3(-10, 0, 10), fn_v3(10, 0, 10), fn_v3(10, 0, -10), mat);
-    assert_int_equal(fn_scene_add_sphere(s, &emitter_sphere, light), FN_OK);
+    assert_int_equal(fn_scene_add_sphere(s, &emitter_sphere, test_add_material(s, ctx, e)), FN_OK);
     /* below the sphere's bottom (y = 1), looking down at the receiver around x = 1.5 */
     set_camera(ctx, s, fn_v3(1.5f, 0.9f, 0.0f), fn_v3(1.5f, 0.0f, 0.0f), fn_v3(0, 0, 1), 40.0f);
     assert_int_equal(fn_scene_commit(s), FN_OK);
@@ -308,21 +313,37 @@ static double phong_lobe(double cos_o, double cos_i, double cos_h, double e)
     return c * pow(cos_h, e) * cos_i;
 }
 
-/* The image mean of the metal (or Phong) scene: the albedo for the rays of a 2 x 2 grid per pixel
- * (the view is narrow, so the albedo varies little across a pixel). */
-static double metal_answer(const fn_scene *s, bool phong)
+/* The radiance the plane y = 0 sends towards the camera from p, with cos_o = n.wo. */
+typedef double (*plane_radiance_fn)(fn_vec3 p, double cos_o, const void *user);
+
+/* The exact image mean of a scene whose camera sees nothing but the plane y = 0: the radiance at
+ * the points the camera's rays reach, on a grid x grid lattice per pixel. */
+static double plane_image_mean(const fn_scene *s, uint32_t grid, plane_radiance_fn radiance, const void *user)
 {
     const fn_camera *cam = fn_scene_camera(s);
-    double alpha = (double)METAL_ROUGHNESS * METAL_ROUGHNESS, sum = 0.0;
-    for (uint32_t y = 0; y < cam->height * 2; ++y) {
-        for (uint32_t x = 0; x < cam->width * 2; ++x) {
-            fn_ray r = fn_camera_ray(cam, (x + 0.5f) / 2.0f, (y + 0.5f) / 2.0f);
-            double len = sqrt((double)fn_dot(r.dir, r.dir));
-            double cos_o = -r.dir.y / len;
-            sum += phong ? directional_albedo(cos_o, phong_lobe, PHONG_EXPONENT) : directional_albedo(cos_o, ggx_lobe, alpha);
+    double sum = 0.0;
+    for (uint32_t y = 0; y < cam->height * grid; ++y) {
+        for (uint32_t x = 0; x < cam->width * grid; ++x) {
+            fn_ray r = fn_camera_ray(cam, (x + 0.5f) / (float)grid, (y + 0.5f) / (float)grid);
+            float t = -r.org.y / r.dir.y;
+            fn_vec3 p = fn_add(r.org, fn_scale(r.dir, t));
+            sum += radiance(p, -r.dir.y / sqrt((double)fn_dot(r.dir, r.dir)), user);
         }
     }
-    return sum / (4.0 * cam->width * cam->height);
+    return sum / ((double)cam->width * cam->height * grid * grid);
+}
+
+/* The lobes' albedo varies little across a pixel in these narrow views: a 2 x 2 lattice serves. */
+static double metal_radiance(fn_vec3 p, double cos_o, const void *user)
+{
+    (void)p, (void)user;
+    return directional_albedo(cos_o, ggx_lobe, (double)METAL_ROUGHNESS * METAL_ROUGHNESS);
+}
+
+static double phong_radiance(fn_vec3 p, double cos_o, const void *user)
+{
+    (void)p, (void)user;
+    return directional_albedo(cos_o, phong_lobe, PHONG_EXPONENT);
 }
 
 #define SPOT_ALBEDO 0.6
@@ -331,11 +352,7 @@ static double metal_answer(const fn_scene *s, bool phong)
 
 static fn_scene *plane_under_spot(fn_context *ctx)
 {
-    fn_scene *s;
-    assert_int_equal(fn_scene_create(ctx, &s), FN_OK);
-    fn_material_desc d = {.model = "diffuse", .diffuse = {.albedo = fn_rgb3(SPOT_ALBEDO, SPOT_ALBEDO, SPOT_ALBEDO)}};
-    uint32_t mat = test_add_material(s, ctx, d);
-    add_quad(s, fn_v3(-10, 0, -10), fn_v3(-10, 0, 10), fn_v3(10, 0, 10), fn_v3(10, 0, -10), mat);
+    fn_scene *s = scene_with_plane(ctx, diffuse_grey(SPOT_ALBEDO), 10.0f);
     fn_light_desc l = {.kind = FN_LIGHT_SPOT, .position = fn_v3(0, SPOT_HEIGHT, 0), .direction = fn_v3(0, -1, 0),
                        .intensity = fn_rgb3(SPOT_INTENSITY, SPOT_INTENSITY, SPOT_INTENSITY), .spot_size = 90.0f,
                        .spot_blend = 1.0f};
@@ -346,52 +363,41 @@ static fn_scene *plane_under_spot(fn_context *ctx)
     return s;
 }
 
-/* rho / pi E at the plane's points the camera's rays reach, on a 16 x 16 grid per pixel. */
-static double spot_answer(const fn_scene *s)
+/* rho / pi E under the spot. */
+static double spot_radiance(fn_vec3 p, double cos_o, const void *user)
 {
-    const fn_camera *cam = fn_scene_camera(s);
-    double cos_half = cos(45.0 * 3.14159265358979323846 / 180.0), sum = 0.0;
-    for (uint32_t y = 0; y < cam->height * 16; ++y) {
-        for (uint32_t x = 0; x < cam->width * 16; ++x) {
-            fn_ray r = fn_camera_ray(cam, (x + 0.5f) / 16.0f, (y + 0.5f) / 16.0f);
-            double t = -r.org.y / r.dir.y, px = r.org.x + t * r.dir.x, pz = r.org.z + t * r.dir.z;
-            double d2 = px * px + pz * pz + SPOT_HEIGHT * SPOT_HEIGHT, c = SPOT_HEIGHT / sqrt(d2);
-            if (c > cos_half) {
-                double f = (c - cos_half) / (1.0 - cos_half), smooth = f * f * (3.0 - 2.0 * f);
-                sum += SPOT_ALBEDO / 3.14159265358979323846 * SPOT_INTENSITY * c * smooth * c / d2;
-            }
-        }
+    (void)cos_o, (void)user;
+    double cos_half = cos(45.0 * 3.14159265358979323846 / 180.0);
+    double d2 = (double)p.x * p.x + (double)p.z * p.z + SPOT_HEIGHT * SPOT_HEIGHT, c = SPOT_HEIGHT / sqrt(d2);
+    if (!(c > cos_half)) {
+        return 0.0;
     }
-    return sum / (cam->width * cam->height * 256.0);
+    double f = (c - cos_half) / (1.0 - cos_half), smooth = f * f * (3.0 - 2.0 * f);
+    return SPOT_ALBEDO / 3.14159265358979323846 * SPOT_INTENSITY * c * smooth * c / d2;
 }
 
-/* The exact image mean of a scene whose camera looks at the plane y = 0 and sees nothing else: the
- * radiance rho E / pi at the points the camera's rays reach, on a 16 x 16 grid per pixel, with E
- * from nlights squares (nlights > 0) or from the sphere (nlights 0). */
-static double plane_answer(const fn_scene *s, int nlights)
+/* rho / pi E under the first *(const int *)user squares, by Lambert's formula. */
+static double squares_radiance(fn_vec3 p, double cos_o, const void *user)
 {
-    const fn_camera *cam = fn_scene_camera(s);
+    (void)cos_o;
     double sum = 0.0;
-    int n = 0;
-    for (uint32_t y = 0; y < cam->height * 16; ++y) {
-        for (uint32_t x = 0; x < cam->width * 16; ++x) {
-            fn_ray r = fn_camera_ray(cam, (x + 0.5f) / 16.0f, (y + 0.5f) / 16.0f);
-            float t = -r.org.y / r.dir.y;
-            fn_vec3 p = fn_add(r.org, fn_scale(r.dir, t));
-            if (nlights == 0) {
-                fn_vec3 c = fn_sub(emitter_sphere.centre, p);
-                double dist = sqrt((double)fn_dot(c, c)), rad = emitter_sphere.radius;
-                sum += SPHERE_ALBEDO * SPHERE_RADIANCE * rad * rad * c.y / (dist * dist * dist);
-            }
-            for (int k = 0; k < nlights; ++k) {
-                square_light l = polygon_light(k);
-                sum += POLY_ALBEDO / 3.14159265358979323846 * polygon_irradiance(p, fn_v3(0, 1, 0), l.corner, 4, l.radiance);
-            }
-            n++;
-        }
+    for (int k = 0; k < *(const int *)user; ++k) {
+        square_light l = polygon_light(k);
+        sum += POLY_ALBEDO / 3.14159265358979323846 * polygon_irradiance(p, fn_v3(0, 1, 0), l.corner, 4, l.radiance);
     }
-    return sum / n;
+    return sum;
 }
+
+/* rho L r^2 h / D^3 under the emissive sphere. */
+static double sphere_radiance(fn_vec3 p, double cos_o, const void *user)
+{
+    (void)cos_o, (void)user;
+    fn_vec3 c = fn_sub(emitter_sphere.centre, p);
+    double dist = sqrt((double)fn_dot(c, c)), rad = emitter_sphere.radius;
+    return SPHERE_ALBEDO * SPHERE_RADIANCE * rad * rad * c.y / (dist * dist * dist);
+}
+
+static double squares_answer(const fn_scene *s, int nlights) { return plane_image_mean(s, 16, squares_radiance, &nlights); }
 
 static void test_integrators(void **state)
 {
@@ -404,9 +410,11 @@ static void test_integrators(void **state)
     fn_scene *two = patch_under_squares(ctx, 2);
     fn_scene *ball = plane_under_sphere(ctx);
     fn_scene *metal = metal_under_sky(ctx), *phong = phong_under_sky(ctx), *spot = plane_under_spot(ctx);
-    double poly_expected = plane_answer(poly, 1), two_expected = plane_answer(two, 2), ball_expected = plane_answer(ball, 0);
-    double metal_expected = metal_answer(metal, false), phong_expected = metal_answer(phong, true);
-    double spot_expected = spot_answer(spot);
+    double poly_expected = squares_answer(poly, 1), two_expected = squares_answer(two, 2);
+    double ball_expected = plane_image_mean(ball, 16, sphere_radiance, NULL);
+    double metal_expected = plane_image_mean(metal, 2, metal_radiance, NULL);
+    double phong_expected = plane_image_mean(phong, 2, phong_radiance, NULL);
+    double spot_expected = plane_image_mean(spot, 16, spot_radiance, NULL);
     char what[128];
     for (const char *const *name = all; *name; ++name) {
         bool finds_points = strncmp(*name, "path-uniform", 12) != 0;
@@ -450,7 +458,7 @@ static void test_accelerators(void **state)
     fn_scene *sphere = point_in_sphere(ctx, FN_PI);
     fn_scene *env = plane_under_environment(ctx);
     fn_scene *poly = patch_under_squares(ctx, 1);
-    double poly_expected = plane_answer(poly, 1);
+    double poly_expected = squares_answer(poly, 1);
     char what[128];
     for (size_t k = 0; fn_accel_registered(k); ++k) {
         const char *name = fn_accel_registered(k);
@@ -475,7 +483,7 @@ static void test_samplers(void **state)
     fn_scene *sphere = point_in_sphere(ctx, FN_PI);
     fn_scene *env = plane_under_environment(ctx);
     fn_scene *poly = patch_under_squares(ctx, 1);
-    double poly_expected = plane_answer(poly, 1);
+    double poly_expected = squares_answer(poly, 1);
     static const char *const samplers[] = {"sobol", "zsobol"};
     static const char *const integrators[] = {"path", "path-nee", "path-uniform"};
     char what[128];
