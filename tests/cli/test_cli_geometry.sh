@@ -51,8 +51,8 @@ check "mesh subdivide (exit $?): $log" grep -q "cube2.obj: 98 vertices, 192 edge
 log=$("$furnace" mesh subdivide "$meshes/tetrahedron.obj" --levels 3 -o "$work/tet3.ply" 2>&1)
 check "mesh subdivide loop to PLY: $log" grep -q "tet3.ply: 130 vertices, 384 edges, 256 faces" <<<"$log"
 check "PLY header" grep -q "element face 256" "$work/tet3.ply"
-log=$("$furnace" mesh simplify "$work/tet3.ply" --target 64 -o "$work/tet-s.obj" 2>&1)
-check "mesh simplify: $log" grep -Eq "tet-s.obj: [0-9]+ vertices, [0-9]+ edges, (63|64) faces .*closed manifold" <<<"$log"
+simplify_log=$("$furnace" mesh simplify "$work/tet3.ply" --target 64 -o "$work/tet-s.obj" 2>&1)
+check "mesh simplify: $simplify_log" grep -Eq "tet-s.obj: [0-9]+ vertices, [0-9]+ edges, (63|64) faces .*closed manifold" <<<"$simplify_log"
 log=$("$furnace" mesh smooth "$work/cube2.obj" --iterations 5 -o "$work/cube-smooth.obj" 2>&1)
 check "mesh smooth keeps counts: $log" grep -q "cube-smooth.obj: 98 vertices, 192 edges, 96 faces" <<<"$log"
 
@@ -72,9 +72,9 @@ before=$(awk "$largest_abs" "$work/cube2.obj") after=$(awk "$largest_abs" "$work
 check "Taubin smoothing keeps the size ($before -> $after)" awk -v a="$before" -v b="$after" 'BEGIN { exit !(b > 0.95 * a && b < 1.05 * a) }'
 # QEM's error is a sum of squared distances to unit-normal planes: the largest reported must be of the
 # order of the largest squared distance a kept vertex moved (to the nearest original vertex).
-log=$("$furnace" mesh simplify "$work/tet3.ply" --target 64 -o "$work/tet-s.obj" 2>&1)
+# (the same subdivided tetrahedron as an OBJ, whose vertices awk can read)
 "$furnace" mesh subdivide "$meshes/tetrahedron.obj" --levels 3 -o "$work/tet3.obj" >/dev/null 2>&1
-quadric=$(sed -nE 's/.*largest quadric error ([0-9.eE+-]+).*/\1/p' <<<"$log")
+quadric=$(sed -nE 's/.*largest quadric error ([0-9.eE+-]+).*/\1/p' <<<"$simplify_log")
 moved=$(awk 'NR==FNR{if($1=="v"){n++;x[n]=$2;y[n]=$3;z[n]=$4};next} $1=="v"{b=1e30;for(i=1;i<=n;i++){d=($2-x[i])^2+($3-y[i])^2+($4-z[i])^2;if(d<b)b=d} if(b>m)m=b}END{printf "%.6g",m}' "$work/tet3.obj" "$work/tet-s.obj")
 check "QEM's largest error ($quadric) is a squared distance, within 10x of the largest squared move ($moved)" \
     awk -v q="$quadric" -v d="$moved" 'BEGIN { exit !(q > 0.1 * d && q < 10 * d) }'

@@ -143,8 +143,9 @@ static void test_lambert(void **state)
  * pmf / A = 1 / A_total for emitters of equal radiance (lights are picked by power). Sphere from
  * outside: uniform in the subtended cone, pdf 1 / (2 pi (1 - cos theta_max)) inside it. Sphere from
  * its centre: points by area, which must give uniform directions. Environment: uniform over the
- * sphere, 1 / (4 pi), and the density MIS asks of it (fn_light_set_environment_pdf) the same. The pdfs here are computed
- * independently of src/lights/, and compared with fn_light_set_pdf_prim as well. */
+ * sphere, 1 / (4 pi), and the density MIS asks of it (fn_light_set_environment_pdf) the same. The
+ * pdfs here are computed independently of src/lights/, and compared with fn_light_set_pdf_prim and
+ * fn_light_set_environment_pdf as well. */
 typedef enum light_mode { LIGHT_TRIANGLES, LIGHT_SPHERE_OUTSIDE, LIGHT_SPHERE_CENTRE, LIGHT_ENVIRONMENT } light_mode;
 
 typedef struct light_case {
