@@ -11,6 +11,7 @@
 #include <immintrin.h>
 
 #include "bvh_sah_build.h"
+#include "core/huge_alloc.h"
 #include "geometry/float_error.h"
 #include "geometry/watertight.h"
 #include "fn_mutant.h"
@@ -69,22 +70,45 @@ typedef struct collapser {
     uint32_t npackets;
 } collapser;
 
-/* A packet of empty lanes. Their coordinates are written by finish_packet once the packet is
- * full or closed: writing each of the packet's five cache lines once is what the collapse's time
- * goes to. */
+/* A packet of empty lanes. The collapse places only the primitives' ids; fill_packets writes the
+ * coordinates afterwards. */
 static void init_packet(prim_packet *pk)
 {
     _mm_storeu_ps((float *)pk->id, _mm_castsi128_ps(_mm_set1_epi32(-1)));
     _mm_storeu_ps((float *)pk->id + 4, _mm_castsi128_ps(_mm_set1_epi32(-1)));
 }
 
-/* Zeros the coordinates of the packet's empty lanes from `lane` on: they are never tested (lane
- * masks and PAD_ID exclude them), and zeros keep them finite. */
-static void finish_packet(prim_packet *pk, uint32_t lane)
+/* Writes every packet's coordinates from its ids: triangles' vertices as stored, spheres' centre and
+ * radius, zeros in empty lanes (never tested: lane masks and PAD_ID exclude them; zeros keep them
+ * finite). The collapse walks the tree in order and cannot be split among threads without changing
+ * where nodes go, but these reads of the caller's triangles, scattered over its array, are most of
+ * its time and can: so they come after it, a packet at a time, on all build threads. */
+static void fill_packets(prim_packet *packets, uint32_t npackets, const fn_prims *prims, int threads)
 {
-    for (; lane < PACK; ++lane) {
-        for (int j = 0; j < 9; ++j) {
-            pk->v[j][lane] = 0.0f;
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+    for (uint32_t k = 0; k < npackets; ++k) {
+        prim_packet *pk = &packets[k];
+        for (int lane = 0; lane < PACK; ++lane) {
+            uint32_t p = pk->id[lane];
+            if (p == PAD_ID) {
+                for (int j = 0; j < 9; ++j) {
+                    pk->v[j][lane] = 0.0f;
+                }
+            } else if (p < prims->ntriangles) {
+                const fn_triangle *t = &prims->triangles[p];
+                const fn_vec3 vs[3] = {t->v0, t->v1, t->v2};
+                for (int j = 0; j < 3; ++j) {
+                    pk->v[3 * j][lane] = vs[j].x;
+                    pk->v[3 * j + 1][lane] = vs[j].y;
+                    pk->v[3 * j + 2][lane] = vs[j].z;
+                }
+            } else {
+                const fn_sphere *sp = &prims->spheres[p - prims->ntriangles];
+                pk->v[0][lane] = sp->centre.x;
+                pk->v[1][lane] = sp->centre.y;
+                pk->v[2][lane] = sp->centre.z;
+                pk->v[3][lane] = sp->radius;
+            }
         }
     }
 }
@@ -104,8 +128,9 @@ static uint32_t hittable_triangles(const collapser *c, uint32_t first, uint32_t 
     return n;
 }
 
-/* Puts the hittable triangles of prim_ids[first .. first + count) into lanes lane, lane + 1, ...
- * of packets pk, pk + 1, ... (each new one initialised) and returns the lane after the last. */
+/* Puts the ids of the hittable triangles of prim_ids[first .. first + count) into lanes lane,
+ * lane + 1, ... of packets pk, pk + 1, ... (each new one initialised) and returns the lane after the
+ * last. */
 static uint32_t put_triangles(const collapser *c, prim_packet *pk, uint32_t lane, uint32_t first, uint32_t count)
 {
     for (uint32_t i = first; i < first + count; ++i) {
@@ -117,19 +142,12 @@ static uint32_t put_triangles(const collapser *c, prim_packet *pk, uint32_t lane
             init_packet(++pk);
             lane = 0;
         }
-        const fn_triangle *t = &c->prims->triangles[p];
-        const fn_vec3 vs[3] = {t->v0, t->v1, t->v2};
-        for (int j = 0; j < 3; ++j) {
-            pk->v[3 * j][lane] = vs[j].x;
-            pk->v[3 * j + 1][lane] = vs[j].y;
-            pk->v[3 * j + 2][lane] = vs[j].z;
-        }
         pk->id[lane++] = p;
     }
     return lane;
 }
 
-/* Writes the packets of the leaf over prim_ids[first .. first + count), of which ntris are hittable
+/* Places the packets of the leaf over prim_ids[first .. first + count), of which ntris are hittable
  * triangles, and returns its count code. */
 static uint32_t emit_leaf(collapser *c, uint32_t first, uint32_t count, uint32_t ntris)
 {
@@ -138,9 +156,8 @@ static uint32_t emit_leaf(collapser *c, uint32_t first, uint32_t count, uint32_t
     uint32_t nt = pr->ntriangles, ntp = (ntris + PACK - 1) / PACK, nsp = 0, lane = PACK;
     if (ntp > 0) {
         init_packet(&c->packets[c->npackets]);
-        uint32_t end = put_triangles(c, &c->packets[c->npackets], 0, first, count);
+        put_triangles(c, &c->packets[c->npackets], 0, first, count);
         c->npackets += ntp;
-        finish_packet(&c->packets[c->npackets - 1], end);
     }
     prim_packet *pk = NULL;
     for (uint32_t i = first; i < first + count; ++i) {
@@ -154,15 +171,7 @@ static uint32_t emit_leaf(collapser *c, uint32_t first, uint32_t count, uint32_t
             nsp++;
             lane = 0;
         }
-        const fn_sphere *s = &pr->spheres[p - nt];
-        pk->v[0][lane] = s->centre.x;
-        pk->v[1][lane] = s->centre.y;
-        pk->v[2][lane] = s->centre.z;
-        pk->v[3][lane] = s->radius;
         pk->id[lane++] = p;
-    }
-    if (pk) {
-        finish_packet(pk, lane);
     }
     return ntp | nsp << 16;
 }
@@ -211,18 +220,6 @@ static uint32_t collapse(collapser *c, uint32_t bnode, uint32_t depth)
         }
     }
     c->inner_area += fn_bbox_area(bn[bnode].box);
-    /* The leaves' triangles are scattered over the caller's array: start fetching them all. */
-    for (int i = 0; i < n; ++i) {
-        const fn_sah_node *k = &bn[kids[i]];
-        for (uint32_t j = k->offset; k->count > 0 && j < k->offset + k->count; ++j) {
-            uint32_t p = c->bin->prim_ids[j];
-            if (p < c->prims->ntriangles) {
-                const char *t = (const char *)&c->prims->triangles[p];
-                _mm_prefetch(t, _MM_HINT_T0);
-                _mm_prefetch(t + sizeof(fn_triangle) - 1, _MM_HINT_T0);
-            }
-        }
-    }
     uint32_t open = UINT32_MAX, used = 0;
     for (int i = 0; i < WIDTH; ++i) {
         if (i >= n) {
@@ -235,9 +232,6 @@ static uint32_t collapse(collapser *c, uint32_t bnode, uint32_t depth)
             if (ntris <= PACK) {
                 /* Sibling leaves of up to eight triangles share packets, each its own lanes. */
                 if (open == UINT32_MAX || used + ntris > PACK) {
-                    if (open != UINT32_MAX) {
-                        finish_packet(&c->packets[open], used);
-                    }
                     open = c->npackets++;
                     init_packet(&c->packets[open]);
                     used = 0;
@@ -263,9 +257,6 @@ static uint32_t collapse(collapser *c, uint32_t bnode, uint32_t depth)
             uint32_t child = collapse(c, kids[i], depth + 1);
             set_slot(&c->nodes[index], i, k->box, child, 0);
         }
-    }
-    if (open != UINT32_MAX) {
-        finish_packet(&c->packets[open], used);
     }
     return index;
 }
@@ -310,7 +301,7 @@ static fn_status wide_build(fn_context *ctx, const fn_prims *prims, const fn_acc
     wide_bvh *w = calloc(1, sizeof *w);
     /* Every wide node but a leaf root consumes at least one binary inner node. */
     size_t bound = bin.nnodes / 2 + 1;
-    wide_node *nodes = bin.nnodes > 0 ? aligned_alloc(_Alignof(wide_node), bound * sizeof *nodes) : NULL;
+    wide_node *nodes = bin.nnodes > 0 ? fn_huge_alloc(bound * sizeof *nodes) : NULL;
     /* A leaf takes at most its triangles and its spheres, each rounded up to whole packets. */
     size_t npk = 1;
     for (uint32_t i = 0; i < bin.nnodes; ++i) {
@@ -321,7 +312,7 @@ static fn_status wide_build(fn_context *ctx, const fn_prims *prims, const fn_acc
         }
         npk += nd->count > 0 ? (nt + PACK - 1) / PACK + (nd->count - nt + PACK - 1) / PACK : 0;
     }
-    prim_packet *packets = bin.nprims > 0 ? aligned_alloc(_Alignof(prim_packet), npk * sizeof *packets) : NULL;
+    prim_packet *packets = bin.nprims > 0 ? fn_huge_alloc(npk * sizeof *packets) : NULL;
     if (!w || (bin.nnodes > 0 && !nodes) || (bin.nprims > 0 && !packets)) {
         free(w);
         free(nodes);
@@ -337,6 +328,7 @@ static fn_status wide_build(fn_context *ctx, const fn_prims *prims, const fn_acc
         fn_sah_tree_free(&bin);
         return fn_fail(ctx, FN_ERROR_MEMORY, "accelerator 'bvh-wide': out of memory collapsing the tree");
     }
+#pragma omp parallel for schedule(static) num_threads(cfg.threads) if (cfg.threads > 1)
     for (uint32_t i = 0; i < prims->ntriangles; ++i) {
         degenerate[i] = fn_triangle_is_degenerate(&prims->triangles[i]);
     }
@@ -346,6 +338,7 @@ static fn_status wide_build(fn_context *ctx, const fn_prims *prims, const fn_acc
         collapser c = {.bin = &bin, .nodes = nodes, .stats = stats, .prims = prims, .degenerate = degenerate,
                        .packets = packets};
         collapse(&c, 0, 0);
+        fill_packets(packets, c.npackets, prims, cfg.threads);
         w->nnodes = c.nnodes;
         w->npackets = c.npackets;
         double root_area = fn_bbox_area(bin.nodes[0].box);
