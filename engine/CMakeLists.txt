@@ -12,6 +12,7 @@ add_library(furnace_engine STATIC
   src/core/machine.c
   src/core/hash.c
   src/core/clock.c
+  src/core/huge_alloc.c
   src/core/json.c
   src/geometry/bbox.c
   src/geometry/intersect.c

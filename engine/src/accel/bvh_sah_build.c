@@ -8,6 +8,7 @@
 #include <emmintrin.h>
 
 #include "bvh_sah_build.h"
+#include "core/huge_alloc.h"
 #include "select_kth.h"
 #include "fn_mutant.h"
 
@@ -392,11 +393,11 @@ fn_status fn_sah_build(fn_context *ctx, const char *backend, const fn_prims *pri
         return fn_fail(ctx, FN_ERROR_INPUT, "accelerator '%s': %u primitives are more than a tree can index",
                        backend, n);
     }
-    sah_ref *refs = aligned_alloc(_Alignof(sah_ref), (size_t)n * sizeof *refs);
+    sah_ref *refs = fn_huge_alloc((size_t)n * sizeof *refs);
     /* A binary tree with leaves of at least one primitive has at most 2n - 1 nodes: the build
      * places subtrees in that room, and the tree is then copied into as many nodes as it has. */
-    fn_sah_node *room = malloc(((size_t)n * 2 - 1) * sizeof *room);
-    tree->prim_ids = malloc((size_t)n * sizeof *tree->prim_ids);
+    fn_sah_node *room = fn_huge_alloc(((size_t)n * 2 - 1) * sizeof *room);
+    tree->prim_ids = fn_huge_alloc((size_t)n * sizeof *tree->prim_ids);
     if (!refs || !room || !tree->prim_ids) {
         free(refs);
         free(room);
@@ -441,7 +442,7 @@ fn_status fn_sah_build(fn_context *ctx, const char *backend, const fn_prims *pri
         tree->nodes = shrunk ? shrunk : room;
         return FN_OK;
     }
-    tree->nodes = malloc((size_t)st.nodes * sizeof *tree->nodes);
+    tree->nodes = fn_huge_alloc((size_t)st.nodes * sizeof *tree->nodes);
     if (!tree->nodes) {
         free(room);
         fn_sah_tree_free(tree);
