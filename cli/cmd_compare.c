@@ -200,6 +200,10 @@ static void print_summary(const compare_options *o, const compare_outcome *out)
            r->pixel_channels);
     printf("MSE %.6g  RMSE %.6g  relMSE %.6g  SMAPE %.6g  PSNR %.2f dB  max abs error %.6g\n", r->mse, r->rmse,
            r->rel_mse, r->smape, r->psnr, r->max_abs_error);
+    if (r->rel_mse_ref_noise > 0.0) {
+        printf("relMSE the reference's own variance accounts for %.6g: the test's against the truth %.6g\n",
+               r->rel_mse_ref_noise, r->rel_mse - r->rel_mse_ref_noise);
+    }
     if (r->variance_used) {
         printf("z-test at family-wise alpha %.3g per level; pixels under Student's t with the variances' degrees "
                "of freedom (test %.0f, reference %.0f; 0: many, the normal)\n",

@@ -71,6 +71,10 @@ typedef struct hn_compare_result {
     uint64_t nonfinite_test;   /* pixel-channels whose mean or variance is NaN or infinite */
     uint64_t nonfinite_ref;
     double mse, rmse, rel_mse, smape, psnr; /* psnr is +inf when the images are equal */
+    /* The part of rel_mse that the reference's own noise accounts for: the mean of var_ref / (|ref| +
+     * rel_epsilon)^2 (0 without its variance). rel_mse minus it estimates the test's relMSE against the
+     * truth, which is what comparing renderers through a noisy reference should use. */
+    double rel_mse_ref_noise;
     double max_abs_error;
     bool variance_used;        /* at least one image has variance channels */
     double alpha_per_test;     /* alpha_1 */

@@ -203,6 +203,8 @@ static void test_unbiased_noise_passes(void **state)
     /* relMSE of pure noise: mean of 2 sigma^2 / (0.31)^2 with sigma = 0.003 k, k = 1..5. */
     double expect = 2.0 * 0.003 * 0.003 * (1 + 4 + 9 + 16 + 25) / 5.0 / (0.31 * 0.31);
     assert_close(r.rel_mse, expect, 0.05 * expect);
+    /* Half of it is the reference's noise, read from its variance channels. */
+    assert_close(r.rel_mse_ref_noise, 0.5 * expect, 0.05 * expect);
     fn_image_release(test);
     fn_image_release(ref);
 }

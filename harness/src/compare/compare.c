@@ -241,7 +241,7 @@ fn_status hn_compare_images(fn_context *ctx, const fn_image *test, const fn_imag
     r->alpha_per_test = sidak(settings->alpha, (double)r->pixel_channels);
     r->z_threshold = hn_compare_t_for_p(r->alpha_per_test, settings->test_dof);
     const float *mt = fn_image_mean_const(test), *mr = fn_image_mean_const(ref);
-    double se = 0.0, rel = 0.0, smape = 0.0, peak = 0.0;
+    double se = 0.0, rel = 0.0, rel_ref_noise = 0.0, smape = 0.0, peak = 0.0;
     uint64_t nfinite = 0;
     for (size_t k = 0; k < (size_t)r->pixel_channels; k++) {
         channel_verdict v = judge(test, ref, k, settings, r->alpha_per_test);
@@ -257,7 +257,9 @@ fn_status hn_compare_images(fn_context *ctx, const fn_image *test, const fn_imag
         }
         double t = mt[k], f = mr[k], d = t - f;
         se += d * d;
-        rel += d * d / ((fabs(f) + settings->rel_epsilon) * (fabs(f) + settings->rel_epsilon));
+        double rel_scale = (fabs(f) + settings->rel_epsilon) * (fabs(f) + settings->rel_epsilon);
+        rel += d * d / rel_scale;
+        rel_ref_noise += variance_at(ref, k) / rel_scale;
         smape += fabs(d) / (fabs(t) + fabs(f) + settings->smape_epsilon);
         if (fabs(d) > r->max_abs_error) {
             r->max_abs_error = fabs(d);
@@ -269,9 +271,10 @@ fn_status hn_compare_images(fn_context *ctx, const fn_image *test, const fn_imag
     if (nfinite > 0) {
         r->mse = se / (double)nfinite;
         r->rel_mse = rel / (double)nfinite;
+        r->rel_mse_ref_noise = rel_ref_noise / (double)nfinite;
         r->smape = smape / (double)nfinite;
     } else {
-        r->mse = r->rel_mse = r->smape = r->max_abs_error = NAN;
+        r->mse = r->rel_mse = r->rel_mse_ref_noise = r->smape = r->max_abs_error = NAN;
     }
     r->rmse = sqrt(r->mse);
     r->psnr = r->mse == 0.0 ? INFINITY : (peak > 0.0 ? 10.0 * log10(peak * peak / r->mse) : NAN);
@@ -462,7 +465,8 @@ fn_status hn_compare_write_json(fn_context *ctx, const hn_compare_settings *s, c
         "alpha_per_test", number(r->alpha_per_test), "z_threshold", number(r->z_threshold), "max_z",
         number(r->max_z), "accepted", (json_int_t)r->accepted, "accepted_fraction", number(r->accepted_fraction),
         "pass", r->pass);
-    if (!root) {
+    if (!root || json_object_set_new(root, "rel_mse_ref_noise", number(r->rel_mse_ref_noise)) != 0) {
+        json_decref(root);
         return fn_fail(ctx, FN_ERROR_MEMORY, "compare: cannot build the JSON for '%s'", path);
     }
     json_t *levels = json_array();
