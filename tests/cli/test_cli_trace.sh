@@ -186,6 +186,43 @@ wrong=$(paste -d' ' "$work/closed-expected.txt" "$work/closed-hits.txt" | awk '
     { d = $2 - $3; if ($4 != $1 || d > 2e-4 || d < -2e-4) print NR ": expected prim " $1 " t " $2 ", got t " $3 " prim " $4 }')
 check "closed forms: torus, CSG difference, SDF and sphere hits where the algebra puts them${wrong:+: $wrong}" test -z "$wrong"
 
+# Rays through the shared edge and the shared vertices of the mesh's two triangles at z = 1, from
+# oblique directions (a fixed LCG): inclusive edges hit at least one of the two, so the rays through
+# the edge hit (those through its ends, the square's corners, may pass just outside), and every
+# accelerator must find what brute force finds, at the same t (the primitive of a tie may differ).
+# A float prefilter that refused triangles on rounded signs alone would lose some.
+awk -v rays="$work/edge-rays.txt" 'BEGIN {
+    x = 12345
+    for (i = 0; i < 2000; i++) {
+        x = (x * 1103515245 + 12345) % 2147483648; s = x / 2147483648
+        x = (x * 1103515245 + 12345) % 2147483648; a = x / 2147483648 * 6.2831853
+        x = (x * 1103515245 + 12345) % 2147483648; r = 0.05 + 2 * x / 2147483648
+        if (i % 4 == 0) s = 0; else if (i % 4 == 1) s = 1      # the shared vertices
+        px = 1 - s; py = s                                      # on the edge (1,0,1)-(0,1,1)
+        dx = r * cos(a); dy = r * sin(a)                         # from z = 5, reaching z = 1 at t = 1
+        printf "%.9g %.9g 5 %.9g %.9g -4 0 inf\n", px - dx, py - dy, dx, dy >rays
+    }
+}'
+"$furnace" trace "$scene" --accel brute --rays "$work/edge-rays.txt" -o "$work/edge-brute.txt" --quiet
+check "shared edges: brute force hits the 1000 rays through the edge's inside" \
+    test "$(awk '(NR - 1) % 4 > 1 && $1 != "miss"' "$work/edge-brute.txt" | wc -l)" -eq 1000
+for accel in $names; do
+    [[ $accel == brute || $accel == embree ]] && continue
+    "$furnace" trace "$scene" --accel "$accel" --rays "$work/edge-rays.txt" -o "$work/edge-$accel.txt" --quiet
+    if [[ $accel == embree-exact ]]; then
+        # Embree's own float arithmetic decides the square's corners its way: the edge's inside only.
+        differ=$(paste -d' ' "$work/edge-brute.txt" "$work/edge-$accel.txt" | awk '
+            function abs(x) { return x < 0 ? -x : x }
+            (NR - 1) % 4 < 2 { next }
+            NF == 2 { n += $1 != $2; next }
+            NF != 8 || abs($1 - $5) > 1e-5 * abs($1) + 1e-6 { n++ } END { print n + 0 }')
+    else
+        differ=$(paste -d' ' "$work/edge-brute.txt" "$work/edge-$accel.txt" | awk '
+            NF == 2 { n += $1 != $2; next } NF != 8 || $1 != $5 { n++ } END { print n + 0 }')
+    fi
+    check "shared edges: $accel finds brute force's hit on every ray ($differ of 2000 differ)" test "$differ" -eq 0
+done
+
 # Usage errors.
 expect 2 "--rays is required" trace "$scene" "${o[@]}"
 expect 2 "-o/--output is required" trace "$scene" --rays "$work/rays.txt"

@@ -475,7 +475,7 @@ static inline TARGET_AVX2 bool tris_avx2(const prim_packet *pk, uint32_t n, fn_r
         __m256 e = _mm256_mul_ps(ge, mag);
         __m256 bound = _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(two, e), _mm256_add_ps(_mm256_add_ps(mx, my), _mm256_mul_ps(two, e))),
                                      _mm256_mul_ps(_mm256_mul_ps(gp, mx), my));
-        bound = _mm256_mul_ps(bound, slack);
+        bound = FN_MUTANT(wide_prefilter_no_bound) ? _mm256_setzero_ps() : _mm256_mul_ps(bound, slack);
         __m256 nbound = _mm256_sub_ps(_mm256_setzero_ps(), bound);
         __m256 neg = _mm256_or_ps(_mm256_or_ps(_mm256_cmp_ps(e0, nbound, _CMP_LT_OQ), _mm256_cmp_ps(e1, nbound, _CMP_LT_OQ)),
                                   _mm256_cmp_ps(e2, nbound, _CMP_LT_OQ));
