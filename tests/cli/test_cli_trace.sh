@@ -209,17 +209,15 @@ check "shared edges: brute force hits the 1000 rays through the edge's inside" \
 for accel in $names; do
     [[ $accel == brute || $accel == embree ]] && continue
     "$furnace" trace "$scene" --accel "$accel" --rays "$work/edge-rays.txt" -o "$work/edge-$accel.txt" --quiet
-    if [[ $accel == embree-exact ]]; then
-        # Embree's own float arithmetic decides the square's corners its way: the edge's inside only.
-        differ=$(paste -d' ' "$work/edge-brute.txt" "$work/edge-$accel.txt" | awk '
-            function abs(x) { return x < 0 ? -x : x }
-            (NR - 1) % 4 < 2 { next }
-            NF == 2 { n += $1 != $2; next }
-            NF != 8 || abs($1 - $5) > 1e-5 * abs($1) + 1e-6 { n++ } END { print n + 0 }')
-    else
-        differ=$(paste -d' ' "$work/edge-brute.txt" "$work/edge-$accel.txt" | awk '
-            NF == 2 { n += $1 != $2; next } NF != 8 || $1 != $5 { n++ } END { print n + 0 }')
-    fi
+    # Exact against brute force, but embree-exact: Embree's own float arithmetic, t within 1e-5
+    # relative, and it decides the square's corners its way, so the edge's inside only.
+    rel=0 abs=0 corners=1
+    [[ $accel == embree-exact ]] && rel=1e-5 abs=1e-6 corners=0
+    differ=$(paste -d' ' "$work/edge-brute.txt" "$work/edge-$accel.txt" | awk -v rel=$rel -v abs=$abs -v corners=$corners '
+        function mag(x) { return x < 0 ? -x : x }
+        !corners && (NR - 1) % 4 < 2 { next }
+        NF == 2 { n += $1 != $2; next }
+        NF != 8 || mag($1 - $5) > rel * mag($1) + abs { n++ } END { print n + 0 }')
     check "shared edges: $accel finds brute force's hit on every ray ($differ of 2000 differ)" test "$differ" -eq 0
 done
 
