@@ -42,6 +42,7 @@ cpu_seconds() { tail -n 1 "$1" | awk '{printf "%.3f", $1 + $2}'; }
 row() {
     local renderer=$1 sampler=$2 scene=$3 spp=$4 exr=$5 timelog=$6
     local ref=$root/references/$scene/cycles-mean.exr
+    # compare exits 1 when its z-test rejects: that verdict is not what is measured here
     "$furnace" compare "$exr" "$ref" --quiet --json "$exr.compare.json" >/dev/null 2>&1 || true
     [[ -s $exr.compare.json ]] || { echo "ci/equal-time.sh: no comparison of $exr" >&2; exit 1; }
     jq -c --arg renderer "$renderer" --arg sampler "$sampler" --arg scene "$scene" --argjson spp "$spp" \
@@ -83,7 +84,9 @@ jq -s --arg version "$(blender --version 2>/dev/null | head -n 1)" \
     '{format: 1, cycles: $version, rows: .}' "$rows" >"$out/equal-time.json"
 jq -r --argjson samplers "$(printf '%s\n' "${sampler_list[@]}" | jq -R . | jq -s .)" '
     def f(x): if x == null then "-" else (x * 1000 | round / 1000 | tostring) end;
-    def cell(r; c): "\(f(r.efficiency / c.efficiency)) (\(r.cpu_seconds | . * 10 | round / 10) s, \(r.rel_mse_excess | . * 100000 | round / 100000))";
+    def secs: "\(.cpu_seconds | . * 10 | round / 10) s";
+    def relmse: .rel_mse_excess | . * 100000 | round / 100000;
+    def cell(r; c): "\(f(r.efficiency / c.efficiency)) (\(r | secs), \(r | relmse))";
     "| scene | spp | " + ($samplers | join(" | ")) + " | Cycles (CPU s, relMSE) |",
     "| --- | --- | " + ($samplers | map("---") | join(" | ")) + " | --- |",
     (.rows | group_by([.scene, .spp]) | sort_by(.[0].scene, .[0].spp)[] as $g
@@ -91,5 +94,5 @@ jq -r --argjson samplers "$(printf '%s\n' "${sampler_list[@]}" | jq -R . | jq -s
      | "| \($g[0].scene) | \($g[0].spp) | "
        + ($samplers | map(. as $s | ($g | map(select(.renderer == "furnace" and .sampler == $s))[0]) as $r
                           | if $r then cell($r; $c) else "-" end) | join(" | "))
-       + " | \($c.cpu_seconds | . * 10 | round / 10) s, \($c.rel_mse_excess | . * 100000 | round / 100000) |")
+       + " | \($c | secs), \($c | relmse) |")
 ' "$out/equal-time.json" | tee "$out/equal-time.md"

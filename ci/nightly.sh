@@ -9,11 +9,13 @@
 #                   false alarms and the cost-against-size plots, and the history keeps their numbers;
 # and harness/suites/race.json (furnace against Cycles and POV-Ray at equal time) into
 # reports/race-<UTC time>/, and the equal-time table at 64, 256 and 1024 spp (ci/equal-time.sh,
-# furnace's samplers against Cycles, one thread each side by side) into that run's equal-time/. Both suites are recorded in reports/history.sqlite (FURNACE_HISTORY
-# overrides it). Exit code 1 when a case failed, a mutant survived or the sweep's validation failed;
-# every step runs regardless. Schedule it with cron, for example
+# furnace's samplers against Cycles, one thread each side by side) into the nightly run's
+# equal-time/. Both suites are recorded in reports/history.sqlite (FURNACE_HISTORY overrides it).
+# Exit code 1 when a case failed, a mutant survived or the sweep's validation failed; every step
+# runs regardless. Schedule it with cron, for example
 #   30 2 * * *  cd /path/to/furnace && bash ci/nightly.sh >> reports/nightly.log 2>&1
-# or as a scheduled CI job running the same command. NIGHTLY_SKIP="mutants false-alarms sweep race equal-time" leaves steps out.
+# or as a scheduled CI job running the same command. NIGHTLY_SKIP="mutants false-alarms sweep race
+# equal-time" leaves steps out.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
