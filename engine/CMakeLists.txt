@@ -38,6 +38,7 @@ add_library(furnace_engine STATIC
   src/lights/point.c
   src/lights/spot.c
   src/lights/environment.c
+  src/lights/area_parallelogram.c
   src/lights/area_triangle.c
   src/lights/area_sphere.c
   src/scene/scene_json_shapes.c

@@ -1,7 +1,7 @@
 /* fn_light.h: lights and their samples; a light set (fn_light_set.h) holds a scene's lights.
  *
  * A scene's lights are the lights it declares (point, spot, environment) plus one area light per
- * emissive primitive. Units, as in Cycles: point and spot lights have radiant intensity I in W/sr,
+ * emissive primitive (or per quad: fn_light_set.h). Units, as in Cycles: point and spot lights have radiant intensity I in W/sr,
  * so a surface at distance d facing the light receives irradiance I / d^2; an emitter of radiance L
  * and the constant environment of radiance L are seen by the camera with pixel value L.
  *

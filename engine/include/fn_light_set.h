@@ -1,8 +1,10 @@
 /* fn_light_set.h: the lights of a scene and how light sampling picks among them.
  *
  * A light set holds the declared lights (point, spot, environment: fn_light.h) and, once committed
- * over the primitives, one area light per primitive whose material emits. Lights are numbered in
- * that order: the declared lights as added, then the area lights in primitive order. A scene owns
+ * over the primitives, one area light per primitive whose material emits, except that two
+ * consecutive triangles of one material that tile a parallelogram exactly (a quad's halves) are one
+ * light, sampled as the parallelogram. Lights are numbered in that order: the declared lights as
+ * added, then the area lights in primitive order. A scene owns
  * one (fn_scene_lights); it can also be built alone, over any primitives.
  *
  * Choosing a light is pbrt-v4's power light sampler: light i with probability pmf_i = P_i / sum P,

@@ -286,6 +286,59 @@ static void test_light_set_alone(void **state)
     fn_context_release(ctx);
 }
 
+/* A quad's two triangles are one light when they tile a parallelogram exactly, face the same way
+ * and share the material: its points are corner + u1 edge1 + u2 edge2, so a 2D net stays a net on
+ * the light, and both triangles report that one light's pdf. Anything else stays two lights. */
+static void test_quad_lights(void **state)
+{
+    (void)state;
+    fn_context *ctx = fn_context_create();
+    fn_material *lamp, *lamp2;
+    fn_material_desc e = {.model = "emission", .emission = {.radiance = fn_rgb3(1, 1, 1)}};
+    assert_int_equal(fn_material_create(ctx, &e, &lamp), FN_OK);
+    assert_int_equal(fn_material_create(ctx, &e, &lamp2), FN_OK);
+    /* the quad (0,0,0) (2,0,0) (2,1,0) (0,1,0) in the plane z = 0, facing +z, area 2 */
+    fn_vec3 a = fn_v3(0, 0, 0), b = fn_v3(2, 0, 0), c = fn_v3(2, 1, 0), d = fn_v3(0, 1, 0);
+    fn_vec3 off = fn_v3(0, 1.0f + 0x1p-23f, 0); /* d moved by one ulp: not a parallelogram */
+    fn_triangle tris[10] = {
+        {a, b, c}, {a, c, d},   /* 0, 1: a quad, one light */
+        {a, b, c}, {a, c, off}, /* 2, 3: almost a quad, two lights */
+        {a, b, c}, {a, c, d},   /* 4, 5: a quad in two materials, two lights */
+        {a, b, c}, {a, d, c},   /* 6, 7: a quad whose halves face opposite ways, two lights */
+        {a, b, c}, {a, b, d},   /* 8, 9: sharing an edge that is not the diagonal, two lights */
+    };
+    const fn_material *of[10] = {lamp, lamp, lamp, lamp, lamp, lamp2, lamp, lamp, lamp, lamp};
+    prim_materials pm = {of};
+    fn_prims prims = {tris, 10, NULL, 0, NULL, 0};
+    fn_light_set *set;
+    assert_int_equal(fn_light_set_create(ctx, &set), FN_OK);
+    assert_int_equal(fn_light_set_commit(set, &prims, material_of, &pm), FN_OK);
+    assert_int_equal(fn_light_set_count(set), 9);
+    /* power in proportion to area: the quad 2, every half 1 */
+    assert_float_equal(fn_light_set_pmf(set, 0), 2.0 / 10.0, 1e-6);
+    assert_float_equal(fn_light_set_pmf(set, 1), 1.0 / 10.0, 1e-6);
+    /* either half of the quad: the whole quad's density d^2 / (|cos| A), A = 2, times its pmf */
+    fn_vec3 wi = fn_v3(0, 0, -1);
+    for (uint32_t prim = 0; prim < 2; ++prim) {
+        fn_vec3 p = prim ? fn_v3(0.5f, 0.75f, 0) : fn_v3(1.5f, 0.25f, 0), ref = fn_add(p, fn_v3(0, 0, 1));
+        assert_float_equal(fn_light_set_pdf_prim(set, ref, prim, p, fn_v3(0, 0, 1), wi), 0.2 / 2.0, 1e-6);
+    }
+    fn_vec3 ref = fn_v3(1.0f, 0.5f, 1.0f);
+    /* the quad's point for (u1, u2): the first triangle's corner off the diagonal a-c, that is b,
+     * plus u1 (c - b) and u2 (a - b) */
+    fn_light_sample ls;
+    assert_true(fn_light_set_sample(set, ref, 0.05f, 0.25f, 0.75f, &ls));
+    assert_int_equal(ls.light, 0);
+    assert_float_equal(ls.p.x, 2.0f - 0.75f * 2.0f, 1e-6f);
+    assert_float_equal(ls.p.y, 0.25f, 1e-6f);
+    assert_float_equal(ls.p.z, 0.0f, 0.0f);
+    assert_float_equal(ls.n.z, 1.0f, 0.0f);
+    fn_light_set_release(set);
+    fn_material_release(lamp);
+    fn_material_release(lamp2);
+    fn_context_release(ctx);
+}
+
 static const char *load_error(fn_context *ctx, const char *json)
 {
     const char *path = FN_TEST_TMP_DIR "/lights-textures.json";
@@ -427,7 +480,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_spot_attenuation), cmocka_unit_test(test_checker),
         cmocka_unit_test(test_image_texture),    cmocka_unit_test(test_lights_by_power),
-        cmocka_unit_test(test_light_set_alone),  cmocka_unit_test(test_scene_file_keys),
+        cmocka_unit_test(test_light_set_alone),  cmocka_unit_test(test_quad_lights),
+        cmocka_unit_test(test_scene_file_keys),
         cmocka_unit_test(test_material_keys),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

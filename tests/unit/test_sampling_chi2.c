@@ -138,7 +138,8 @@ static void test_lambert(void **state)
     fn_context_release(ctx);
 }
 
-/* Light sampling as next-event estimation sees it. Triangles: points by area, so the solid-angle
+/* Light sampling as next-event estimation sees it. Triangles (two alone, two tiling a
+ * parallelogram, one light): points by area, so the solid-angle
  * pdf is the sum over the emitter points along the direction of pmf r^2 / (|cos theta'| A), with
  * pmf / A = 1 / A_total for emitters of equal radiance (lights are picked by power). Sphere from
  * outside: uniform in the subtended cone, pdf 1 / (2 pi (1 - cos theta_max)) inside it. Sphere from
@@ -157,6 +158,7 @@ typedef struct light_case {
 } light_case;
 
 static const fn_sphere light_sphere = {{0.3f, 0.2f, 2.0f}, 0.8f};
+#define TRIANGLE_SUB 64 /* quadrature points per bin side for the triangle lights' expected counts */
 
 static bool light_sample(void *user, fn_sampler_stream *samples, fn_vec3 *w)
 {
@@ -220,8 +222,14 @@ static fn_scene *light_scene(fn_context *ctx, light_mode mode)
     } else {
         fn_triangle t1 = {fn_v3(-1, -0.5f, 1.5f), fn_v3(1.2f, -0.7f, 2.0f), fn_v3(0.1f, 1.3f, 1.2f)};
         fn_triangle t2 = {fn_v3(-2, -2, 3), fn_v3(-1, -2, 3), fn_v3(-2, -1, 2.5f)};
+        /* a tilted parallelogram as a quad's two halves, which the light set samples as one light */
+        fn_vec3 r = fn_v3(0.5f, -2.5f, 2.0f), e1 = fn_v3(1.5f, 0.25f, 0.5f), e2 = fn_v3(-0.25f, 1.0f, 1.0f);
+        fn_vec3 p = fn_add(r, e1), q = fn_add(r, e2), f = fn_add(p, e2);
+        fn_triangle t3 = {r, p, q}, t4 = {f, q, p};
         assert_int_equal(fn_scene_add_triangle(s, &t1, mat), FN_OK);
         assert_int_equal(fn_scene_add_triangle(s, &t2, mat), FN_OK);
+        assert_int_equal(fn_scene_add_triangle(s, &t3, mat), FN_OK);
+        assert_int_equal(fn_scene_add_triangle(s, &t4, mat), FN_OK);
     }
     fn_camera cam;
     assert_int_equal(fn_camera_init(ctx, &cam, fn_v3(0, 0, 0), fn_v3(0, 0, 1), fn_v3(0, 1, 0), 40, 4, 4), FN_OK);
@@ -270,8 +278,11 @@ static void test_light_sampling(void **state)
         fn_scene *s = light_scene(ctx, mode);
         fn_vec3 x = mode == LIGHT_SPHERE_CENTRE ? light_sphere.centre : fn_v3(0.05f, -0.1f, 0.0f);
         light_case c = {s, x, mode, false, false};
-        /* Fine bins: the emitters cover a small solid angle. */
-        chi2_result r = chi2_directions_sub(light_sample, light_pdf, &c, fn_v3(0, 0, 1), NSAMPLES, 100, 100, 24,
+        /* Fine bins: the emitters cover a small solid angle. The triangles' edges cut through bins:
+         * with 24 x 24 quadrature points per bin their expected counts were off by enough that the
+         * correct sampling of the quad was rejected (p 9e-5). */
+        int sub = mode == LIGHT_TRIANGLES ? TRIANGLE_SUB : 24;
+        chi2_result r = chi2_directions_sub(light_sample, light_pdf, &c, fn_v3(0, 0, 1), NSAMPLES, 100, 100, sub,
                                             30 + mode);
         assert_true(chi2_passes(&r, alpha(), mode == LIGHT_TRIANGLES ? "triangle lights"
                                              : mode == LIGHT_SPHERE_OUTSIDE ? "sphere light, cone"
@@ -325,7 +336,7 @@ static void test_fed_by_each_sampler(void **state)
         snprintf(what, sizeof what, "lambert, %s", names[k]);
         assert_true(chi2_passes(&r, alpha(), what));
         light_case tri = {triangles, fn_v3(0.05f, -0.1f, 0.0f), LIGHT_TRIANGLES, false, false};
-        r = chi2_directions_sampled(s, light_sample, light_pdf, &tri, fn_v3(0, 0, 1), NSAMPLES, 100, 100, 24, 53);
+        r = chi2_directions_sampled(s, light_sample, light_pdf, &tri, fn_v3(0, 0, 1), NSAMPLES, 100, 100, TRIANGLE_SUB, 53);
         snprintf(what, sizeof what, "triangle lights, %s", names[k]);
         assert_true(chi2_passes(&r, alpha(), what));
         light_case cone = {sphere, fn_v3(0.05f, -0.1f, 0.0f), LIGHT_SPHERE_OUTSIDE, false, false};
@@ -337,7 +348,7 @@ static void test_fed_by_each_sampler(void **state)
             r = chi2_directions_sampled(s, warp_sample, warp_pdf, &wrong, wrong.n, NSAMPLES, 20, 40, 4, 55);
             assert_true(r.p_value < 1e-12); /* injected: the cosine warp against the uniform pdf */
             tri.no_sqrt = true;
-            r = chi2_directions_sampled(s, light_sample, light_pdf, &tri, fn_v3(0, 0, 1), NSAMPLES, 100, 100, 24, 56);
+            r = chi2_directions_sampled(s, light_sample, light_pdf, &tri, fn_v3(0, 0, 1), NSAMPLES, 100, 100, TRIANGLE_SUB, 56);
             assert_true(r.p_value < 1e-12); /* injected: the triangle warp without its square root */
             cone.wrong_cone = true;
             r = chi2_directions_sampled(s, light_sample, light_pdf, &cone, fn_v3(0, 0, 1), NSAMPLES, 100, 100, 24, 57);

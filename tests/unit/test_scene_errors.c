@@ -118,7 +118,7 @@ static void test_cornell_box_loads(void **state)
     fn_light_sample ls;
     const fn_light_set *lights = fn_scene_lights(scene);
     assert_true(fn_light_set_sample(lights, fn_v3(278, 100, 279), 0.3f, 0.5f, 0.5f, &ls));
-    assert_int_equal(fn_light_set_count(lights), 2);
+    assert_int_equal(fn_light_set_count(lights), 1); /* the quad light: its two triangles as one */
     assert_float_equal(ls.n.y, -1.0f, 1e-6f);
     assert_float_equal(ls.p.y, 548.7f, 1e-3f);
     fn_scene_release(scene);

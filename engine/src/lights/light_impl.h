@@ -10,6 +10,12 @@
 
 typedef struct fn_light fn_light;
 
+/* A parallelogram tiled by two emissive triangles: corner + u1 edge1 + u2 edge2. */
+typedef struct fn_light_quad {
+    fn_vec3 corner, edge1, edge2, normal;
+    float area;
+} fn_light_quad;
+
 typedef struct fn_light_ops {
     const char *name;
     /* Emitted power in W per channel, for choosing lights in proportion to it. */
@@ -24,10 +30,12 @@ typedef struct fn_light_ops {
 struct fn_light {
     const fn_light_ops *ops;
     fn_light_desc desc;
-    /* area lights: the emissive primitive, its shape (one of the two) and its material */
+    /* area lights: the emissive primitive (the first of a quad's two), its shape (one of the
+     * three) and its material */
     uint32_t prim;
     const fn_triangle *triangle;
     const fn_sphere *sphere;
+    fn_light_quad quad;
     const fn_material *material;
     float scene_radius; /* environment: radius of the scene's bounding sphere, for its power */
 };
@@ -37,6 +45,11 @@ extern const fn_light_ops fn_light_spot_ops;
 extern const fn_light_ops fn_light_environment_ops;
 extern const fn_light_ops fn_light_area_triangle_ops;
 extern const fn_light_ops fn_light_area_sphere_ops;
+extern const fn_light_ops fn_light_area_parallelogram_ops;
+
+/* Whether triangles t and u share an edge that is the diagonal of a parallelogram they tile exactly
+ * (the fourth corner equal in floating point), facing the same way; if so, that parallelogram. */
+bool fn_light_quad_from_triangles(const fn_triangle *t, const fn_triangle *u, fn_light_quad *quad);
 
 fn_rgb fn_light_point_intensity(const fn_light_desc *light, fn_vec3 w);
 fn_rgb fn_light_spot_intensity(const fn_light_desc *light, fn_vec3 w);

@@ -174,6 +174,8 @@ fn_status fn_light_set_commit(fn_light_set *set, const fn_prims *prims, fn_prim_
     }
     for (uint32_t i = 0; i < nprims; ++i) {
         set->light_of_prim[i] = UINT32_MAX;
+    }
+    for (uint32_t i = 0; i < nprims; ++i) {
         const fn_material *m = material_of(user, i);
         if (!fn_material_is_emissive(m)) {
             continue;
@@ -188,9 +190,16 @@ fn_status fn_light_set_commit(fn_light_set *set, const fn_prims *prims, fn_prim_
             .material = m,
             .scene_radius = radius,
         };
-        set->light_of_prim[i] = k++;
+        set->light_of_prim[i] = k;
+        /* a quad arrives as two consecutive triangles: one light, so that its 2D points stay stratified */
+        if (triangle && i + 1 < prims->ntriangles && material_of(user, i + 1) == m &&
+            fn_light_quad_from_triangles(&prims->triangles[i], &prims->triangles[i + 1], &set->lights[k].quad)) {
+            set->lights[k].ops = &fn_light_area_parallelogram_ops;
+            set->light_of_prim[++i] = k;
+        }
+        k++;
     }
-    set->nlights = n;
+    set->nlights = n = k;
     set->nprims = nprims;
     double total = 0.0;
     for (uint32_t i = 0; i < n; ++i) {
