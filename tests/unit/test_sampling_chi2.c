@@ -158,7 +158,7 @@ typedef struct light_case {
 } light_case;
 
 static const fn_sphere light_sphere = {{0.3f, 0.2f, 2.0f}, 0.8f};
-#define TRIANGLE_SUB 64 /* quadrature points per bin side for the triangle lights' expected counts */
+#define TRIANGLE_SUB 48 /* quadrature points per bin side for the triangle lights' expected counts */
 
 static bool light_sample(void *user, fn_sampler_stream *samples, fn_vec3 *w)
 {
@@ -280,7 +280,8 @@ static void test_light_sampling(void **state)
         light_case c = {s, x, mode, false, false};
         /* Fine bins: the emitters cover a small solid angle. The triangles' edges cut through bins:
          * with 24 x 24 quadrature points per bin their expected counts were off by enough that the
-         * correct sampling of the quad was rejected (p 9e-5). */
+         * correct sampling of the quad was rejected (chi2 995 for 833 dof, p 9e-5); with 48 x 48,
+         * chi2 910 (p 0.03), and 64 x 64 moves it only to 900. */
         int sub = mode == LIGHT_TRIANGLES ? TRIANGLE_SUB : 24;
         chi2_result r = chi2_directions_sub(light_sample, light_pdf, &c, fn_v3(0, 0, 1), NSAMPLES, 100, 100, sub,
                                             30 + mode);
