@@ -15,8 +15,11 @@
  * throughput)), as Cycles', and divides by it, so the estimator stays unbiased. The square root
  * keeps more of the long paths that carry caustics and indirect light into dark corners: measured at
  * equal time (64 spp, 3 seeds) it is 12 % more efficient than min(1, max throughput) on the Cornell
- * box and 35-39 % on the spheres and glossy boxes (docs/samplers.md). Delta lights (point, spot)
- * have no MIS. */
+ * box and 35-39 % on the spheres and glossy boxes (docs/samplers.md). There is no roulette right
+ * after a delta bounce (mirror, smooth glass): the light such a bounce finds is a caustic, a rare
+ * bright path, and a roulette there turned it into a rarer, brighter one (1 / survival), the
+ * fireflies that dominated the spheres box's error; without it that box's relMSE at equal spp is
+ * 38 % lower for 4 % more rays (docs/integrators.md). Delta lights (point, spot) have no MIS. */
 #include "fn_mutant.h"
 #include "fn_sampling.h"
 #include "integrator_algo.h"
@@ -155,7 +158,7 @@ static fn_rgb trace(const fn_integrator *integ, const path_variant *v, const fn_
         previous_pdf = bs.pdf;
         previous_p = sp.p;
         float u_rr = fn_sample_1d(samples, FN_DIM_ROULETTE, depth);
-        if (v->rr && depth + 1 >= RR_START_DEPTH) {
+        if (v->rr && depth + 1 >= RR_START_DEPTH && !bs.delta) {
             float survive = fminf(1.0f, sqrtf(fn_rgb_max(throughput)));
             if (!(u_rr < survive)) {
                 break;
