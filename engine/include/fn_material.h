@@ -111,6 +111,8 @@ typedef struct fn_bsdf_sample {
     fn_rgb weight; /* f |cos| / pdf; for a delta lobe, the lobe's reflectance or transmittance */
     float pdf;     /* solid-angle density; for a delta lobe the probability of choosing it */
     bool delta;    /* a perfectly specular direction: eval and pdf of it are 0 */
+    bool diffuse;  /* drawn from a diffuse (Lambertian) lobe: the only bounce after which the path
+                    * tracer plays Russian roulette (docs/integrators.md) */
 } fn_bsdf_sample;
 
 const char *fn_material_model(const fn_material *m);

@@ -971,6 +971,47 @@ static void test_registry(void **state)
     fn_context_release(ctx);
 }
 
+/* Which samples are diffuse (the path tracer's roulette follows only those): every sample of
+ * "diffuse", phong's from its diffuse lobe and not from its gloss, none of mirror, glass, metal or
+ * frosted glass, whatever a model wrote there before. */
+static void test_diffuse_samples(void **state)
+{
+    (void)state;
+    fn_context *ctx = fn_context_create();
+    fn_shading sh = tilted_shading();
+    fn_vec3 wo = dir_at(sh.n, 0.7, 0.0);
+    const struct {
+        fn_material_desc desc;
+        float uc;
+        bool diffuse;
+    } cases[] = {
+        {{.model = "diffuse"}, 0.5f, true},
+        {{.model = "phong", .phong = {.albedo = fn_rgb3(0.5f, 0.5f, 0.5f), .specular = fn_rgb3(0.25f, 0.25f, 0.25f)}},
+         0.99f, true}, /* uc above the gloss's share: the diffuse lobe */
+        {{.model = "phong", .phong = {.albedo = fn_rgb3(0.5f, 0.5f, 0.5f), .specular = fn_rgb3(0.25f, 0.25f, 0.25f)}},
+         0.01f, false},
+        {{.model = "mirror"}, 0.5f, false},
+        {{.model = "dielectric", .dielectric = {.ior = 1.5f}}, 0.99f, false},
+        {{.model = "conductor"}, 0.5f, false},
+        {{.model = "rough-dielectric"}, 0.99f, false},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+        fn_material *m = NULL;
+        assert_int_equal(fn_material_create(ctx, &cases[i].desc, &m), FN_OK);
+        fn_bsdf_sample bs = {.diffuse = !cases[i].diffuse}; /* the wrong answer beforehand */
+        int found = 0;
+        for (int k = 0; k < 16 && !found; ++k) { /* a few directions, in case one is lost */
+            found = fn_material_sample(m, &sh, wo, cases[i].uc, 0.1f + 0.05f * (float)k, 0.3f, &bs);
+        }
+        assert_true(found);
+        if (bs.diffuse != cases[i].diffuse) {
+            fail_msg("%s (uc %.2f): diffuse %d", cases[i].desc.model, (double)cases[i].uc, bs.diffuse);
+        }
+        fn_material_release(m);
+    }
+    fn_context_release(ctx);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -986,6 +1027,7 @@ int main(void)
         cmocka_unit_test(test_phong_energy),
         cmocka_unit_test(test_phong_validate),
         cmocka_unit_test(test_registry),
+        cmocka_unit_test(test_diffuse_samples),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

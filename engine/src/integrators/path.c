@@ -15,11 +15,12 @@
  * throughput)), as Cycles', and divides by it, so the estimator stays unbiased. The square root
  * keeps more of the long paths that carry caustics and indirect light into dark corners: measured at
  * equal time (64 spp, 3 seeds) it is 12 % more efficient than min(1, max throughput) on the Cornell
- * box and 35-39 % on the spheres and glossy boxes (docs/samplers.md). There is no roulette right
- * after a delta bounce (mirror, smooth glass): the light such a bounce finds is a caustic, a rare
- * bright path, and a roulette there turned it into a rarer, brighter one (1 / survival), the
- * fireflies that dominated the spheres box's error; without it that box's relMSE at equal spp is
- * 38 % lower for 4 % more rays (docs/integrators.md). Delta lights (point, spot) have no MIS. */
+ * box and 35-39 % on the spheres and glossy boxes (docs/samplers.md). The roulette follows only a
+ * bounce off a diffuse lobe (bs.diffuse; with path-uniform-rr, every bounce). After a mirror, glass
+ * or glossy bounce, what the ray finds is often a caustic, a rare bright path, and a roulette there
+ * turned it into a rarer, brighter one (1 / survival): the fireflies that dominated the spheres and
+ * glossy boxes' error. Without it their relMSE at equal spp is 38-39 % lower for 4-9 % more rays
+ * (docs/integrators.md). Delta lights (point, spot) have no MIS. */
 #include "fn_mutant.h"
 #include "fn_sampling.h"
 #include "integrator_algo.h"
@@ -82,6 +83,7 @@ static bool sample_uniform(const fn_material *mat, const fn_shading *sh, fn_vec3
     bs->wi = fn_local_to_world(local, side);
     bs->pdf = sphere ? 1.0f / (4.0f * FN_PI) : 1.0f / (2.0f * FN_PI);
     bs->delta = false;
+    bs->diffuse = true; /* the textbook's roulette: after every bounce */
     bs->weight = fn_rgb_scale(fn_material_eval(mat, sh, wo, bs->wi), fabsf(fn_dot(sh->n, bs->wi)) / bs->pdf);
     return true;
 }
@@ -158,7 +160,7 @@ static fn_rgb trace(const fn_integrator *integ, const path_variant *v, const fn_
         previous_pdf = bs.pdf;
         previous_p = sp.p;
         float u_rr = fn_sample_1d(samples, FN_DIM_ROULETTE, depth);
-        if (v->rr && depth + 1 >= RR_START_DEPTH && !bs.delta) {
+        if (v->rr && depth + 1 >= RR_START_DEPTH && bs.diffuse) {
             float survive = fminf(1.0f, sqrtf(fn_rgb_max(throughput)));
             if (!(u_rr < survive)) {
                 break;

@@ -41,6 +41,7 @@ static bool lambert_sample(const fn_material *m, const fn_shading *sh, fn_vec3 w
     /* f cos / pdf = (albedo / pi) cos / (cos / pi) */
     s->weight = fn_model_albedo(m, sh);
     s->delta = false;
+    s->diffuse = true;
     return true;
 }
 

@@ -111,6 +111,7 @@ float fn_material_pdf(const fn_material *m, const fn_shading *sh, fn_vec3 wo, fn
 bool fn_material_sample(const fn_material *m, const fn_shading *sh, fn_vec3 wo, float uc, float u1, float u2,
                         fn_bsdf_sample *s)
 {
+    s->diffuse = false; /* set by the models with a diffuse lobe */
     return m->model->sample(m, sh, wo, uc, u1, u2, s);
 }
 

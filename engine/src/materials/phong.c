@@ -126,6 +126,7 @@ static bool phong_sample(const fn_material *m, const fn_shading *sh, fn_vec3 wo,
     s->pdf = pdf;
     s->weight = fn_rgb_scale(phong_eval(m, sh, wo, wi), cos_i / pdf);
     s->delta = false;
+    s->diffuse = !(uc < p_spec);
     return true;
 }
 
