@@ -1,9 +1,10 @@
 /* fn_light.h: lights and their samples; a light set (fn_light_set.h) holds a scene's lights.
  *
  * A scene's lights are the lights it declares (point, spot, environment) plus one area light per
- * emissive primitive (or per quad: fn_light_set.h). Units, as in Cycles: point and spot lights have radiant intensity I in W/sr,
- * so a surface at distance d facing the light receives irradiance I / d^2; an emitter of radiance L
- * and the constant environment of radiance L are seen by the camera with pixel value L.
+ * emissive primitive (or per quad: fn_light_set.h). Units, as in Cycles: point and spot lights have
+ * radiant intensity I in W/sr, so a surface at distance d facing the light receives irradiance
+ * I / d^2; an emitter of radiance L and the constant environment of radiance L are seen by the
+ * camera with pixel value L.
  *
  * Next-event estimation picks one light with probability proportional to its power (the mean of its
  * RGB power), then a point or direction on it: triangles uniformly by area, spheres uniformly in the

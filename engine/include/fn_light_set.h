@@ -4,8 +4,8 @@
  * over the primitives, one area light per primitive whose material emits, except that two
  * consecutive triangles of one material that tile a parallelogram exactly (a quad's halves) are one
  * light, sampled as the parallelogram. Lights are numbered in that order: the declared lights as
- * added, then the area lights in primitive order. A scene owns
- * one (fn_scene_lights); it can also be built alone, over any primitives.
+ * added, then the area lights in primitive order. A scene owns one (fn_scene_lights); it can also
+ * be built alone, over any primitives.
  *
  * Choosing a light is pbrt-v4's power light sampler: light i with probability pmf_i = P_i / sum P,
  * P the mean of its RGB power (fn_light.h lists them), found here by binary search of the

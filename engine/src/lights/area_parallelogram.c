@@ -14,11 +14,9 @@ static fn_rgb parallelogram_power(const fn_light *light)
 
 static float parallelogram_pdf(const fn_light *light, fn_vec3 ref, fn_vec3 p, fn_vec3 n, fn_vec3 wi)
 {
-    fn_vec3 d = fn_sub(p, ref);
-    float cos_l = fabsf(fn_dot(n, wi));
     /* the mutant takes one half's area for the whole light's */
     float area = FN_MUTANT(parallelogram_half_area) ? 0.5f * light->quad.area : light->quad.area;
-    return cos_l > 0.0f ? fn_dot(d, d) / (cos_l * area) : 0.0f;
+    return fn_light_area_pdf(ref, p, n, wi, area);
 }
 
 static bool parallelogram_sample(const fn_light *light, fn_vec3 ref, float u1, float u2, fn_light_sample *ls)
@@ -42,8 +40,8 @@ const fn_light_ops fn_light_area_parallelogram_ops = {.name = "area-parallelogra
 
 static bool same_point(fn_vec3 a, fn_vec3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
 
-/* The vertex of t that is not a or b, or -1 when a and b are not both vertices of t. */
-static int third_vertex(const fn_triangle *t, fn_vec3 a, fn_vec3 b, fn_vec3 *third)
+/* Whether a and b are both vertices of t; if so, t's third vertex. */
+static bool third_vertex(const fn_triangle *t, fn_vec3 a, fn_vec3 b, fn_vec3 *third)
 {
     const fn_vec3 v[3] = {t->v0, t->v1, t->v2};
     for (int k = 0; k < 3; ++k) {
@@ -51,10 +49,10 @@ static int third_vertex(const fn_triangle *t, fn_vec3 a, fn_vec3 b, fn_vec3 *thi
         bool same = (same_point(p, a) && same_point(q, b)) || (same_point(p, b) && same_point(q, a));
         if (same) {
             *third = v[k];
-            return k;
+            return true;
         }
     }
-    return -1;
+    return false;
 }
 
 /* Exactly: float sums are exact in double, so p + q == r + s holds only for a true parallelogram. */
@@ -70,7 +68,7 @@ bool fn_light_quad_from_triangles(const fn_triangle *t, const fn_triangle *u, fn
     for (int k = 0; k < 3; ++k) {
         /* the shared edge must be the diagonal: t's vertex k and u's third vertex on either side */
         fn_vec3 r = v[k], p = v[(k + 1) % 3], q = v[(k + 2) % 3], s;
-        if (third_vertex(u, p, q, &s) < 0 || !sums_equal(p, q, r, s)) {
+        if (!third_vertex(u, p, q, &s) || !sums_equal(p, q, r, s)) {
             continue;
         }
         fn_vec3 nt = fn_triangle_normal(t), nu = fn_triangle_normal(u);

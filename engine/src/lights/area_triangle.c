@@ -12,10 +12,7 @@ static fn_rgb triangle_power(const fn_light *light)
 
 static float triangle_pdf(const fn_light *light, fn_vec3 ref, fn_vec3 p, fn_vec3 n, fn_vec3 wi)
 {
-    fn_vec3 d = fn_sub(p, ref);
-    float cos_l = fabsf(fn_dot(n, wi));
-    float area = fn_triangle_area(light->triangle);
-    return cos_l > 0.0f ? fn_dot(d, d) / (cos_l * area) : 0.0f;
+    return fn_light_area_pdf(ref, p, n, wi, fn_triangle_area(light->triangle));
 }
 
 static bool triangle_sample(const fn_light *light, fn_vec3 ref, float u1, float u2, fn_light_sample *ls)

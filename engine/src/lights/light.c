@@ -1,5 +1,5 @@
 /* What the kinds of light share: the intensity of point and spot lights, and the last step of an
- * area light's sample. */
+ * area light's sample and the pdf of sampling one by area. */
 #include "light_impl.h"
 
 fn_rgb fn_light_intensity(const fn_light_desc *light, fn_vec3 w)
@@ -12,6 +12,13 @@ fn_rgb fn_light_intensity(const fn_light_desc *light, fn_vec3 w)
     default:
         return fn_rgb3(0.0f, 0.0f, 0.0f);
     }
+}
+
+float fn_light_area_pdf(fn_vec3 ref, fn_vec3 p, fn_vec3 n, fn_vec3 wi, float area)
+{
+    fn_vec3 d = fn_sub(p, ref);
+    float cos_l = fabsf(fn_dot(n, wi));
+    return cos_l > 0.0f ? fn_dot(d, d) / (cos_l * area) : 0.0f;
 }
 
 bool fn_light_area_towards(const fn_light *light, fn_vec3 ref, fn_light_sample *ls)

@@ -58,6 +58,10 @@ fn_rgb fn_light_spot_intensity(const fn_light_desc *light, fn_vec3 w);
  * and the emitted radiance towards it. False when ref is the light point itself. */
 bool fn_light_area_towards(const fn_light *light, fn_vec3 ref, fn_light_sample *ls);
 
+/* The solid-angle pdf at ref of a point p (unit normal n, seen along wi) drawn uniformly by area
+ * over an emitter of the given area: d^2 / (|cos theta'| area), 0 at grazing incidence. */
+float fn_light_area_pdf(fn_vec3 ref, fn_vec3 p, fn_vec3 n, fn_vec3 wi, float area);
+
 /* Shared by point and spot lights: the sample towards a point light of the given intensity. */
 bool fn_light_sample_delta(const fn_light_desc *desc, fn_rgb (*intensity)(const fn_light_desc *, fn_vec3),
                            fn_vec3 ref, fn_light_sample *ls);

@@ -174,8 +174,6 @@ fn_status fn_light_set_commit(fn_light_set *set, const fn_prims *prims, fn_prim_
     }
     for (uint32_t i = 0; i < nprims; ++i) {
         set->light_of_prim[i] = UINT32_MAX;
-    }
-    for (uint32_t i = 0; i < nprims; ++i) {
         const fn_material *m = material_of(user, i);
         if (!fn_material_is_emissive(m)) {
             continue;
@@ -191,7 +189,8 @@ fn_status fn_light_set_commit(fn_light_set *set, const fn_prims *prims, fn_prim_
             .scene_radius = radius,
         };
         set->light_of_prim[i] = k;
-        /* a quad arrives as two consecutive triangles: one light, so that its 2D points stay stratified */
+        /* a quad arrives as two consecutive triangles: one light, so that its 2D points stay
+         * stratified (the second triangle is skipped here, its light_of_prim set) */
         if (triangle && i + 1 < prims->ntriangles && material_of(user, i + 1) == m &&
             fn_light_quad_from_triangles(&prims->triangles[i], &prims->triangles[i + 1], &set->lights[k].quad)) {
             set->lights[k].ops = &fn_light_area_parallelogram_ops;
