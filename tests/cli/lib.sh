@@ -35,6 +35,12 @@ expect_exit() {
     fi
 }
 
+# edited_scene SCENE FILTER: SCENE through the jq FILTER, its mesh files named in full (they are
+# relative to SCENE's folder), so the copy loads from any folder. Writes to stdout.
+edited_scene() {
+    jq --arg dir "$(dirname "$1")" "$2"' | .shapes |= map(if .file then .file = $dir + "/" + .file else . end)' "$1"
+}
+
 # finish: prints the summary line and sets the exit status.
 finish() {
     echo "$passed passed, $failures failed"

@@ -12,13 +12,11 @@ scene=$scenes/cornell-box.json
 # Non-finite samples from a real overflow: the Cornell box with an emitter of radiance 3e38 (the
 # largest float is 3.4e38), seen from inside a glass ball around the camera. Leaving glass, a ray's
 # radiance is multiplied by ior^2 = 2.25 (the radiance BSDF's 1 / eta^2), so the light and the
-# surfaces it lights most come out infinite. (The scene's meshes are named relative to its folder,
-# so the copy names them in full.)
-jq --arg dir "$scenes" '(.materials[] | select(.type == "emission") | .radiance) = [3e38, 3e38, 3e38]
+# surfaces it lights most come out infinite.
+edited_scene "$scene" '(.materials[] | select(.type == "emission") | .radiance) = [3e38, 3e38, 3e38]
     | .materials.lens = {"type": "dielectric", "ior": 1.5}
-    | .shapes |= map(if .file then .file = $dir + "/" + .file else . end)
     | .shapes += [{"type": "sphere", "name": "lens", "centre": .camera.eye, "radius": 10, "material": "lens"}]' \
-    "$scene" >"$work/overflow.json"
+    >"$work/overflow.json"
 err=$("$furnace" render "$work/overflow.json" --spp 16 --size 32x32 --quiet -o "$work/nan.exr" 2>&1)
 check "a render with non-finite samples still succeeds: $err" test -s "$work/nan.exr"
 check "NaN samples reported with count, pixels and first pixel: $err" grep -Eq \

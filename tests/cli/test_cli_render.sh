@@ -31,8 +31,7 @@ check "no temporary files left" test -z "$(ls -A "$work" | grep -v -e '^cb.exr$'
 # with "sampler": "zsobol", "replicas": 4): the header says which, and with how many replicas.
 check "render --help lists the samplers" bash -c "'$furnace' render --help | grep -q 'zsobol  *Owen-scrambled'"
 "$furnace" render "$scenes/cornell-box.json" --spp 8 --size 32x32 --sampler sobol --quiet -o "$work/sobol.exr"
-sed 's/"render": {/"render": {"sampler": "zsobol", "replicas": 4, /' "$scenes/cornell-box.json" >"$work/zs.json"
-sed -i 's|"file": "meshes/|"file": "'"$scenes"'/meshes/|g' "$work/zs.json"
+edited_scene "$scenes/cornell-box.json" '.render.sampler = "zsobol" | .render.replicas = 4' >"$work/zs.json"
 "$furnace" render "$work/zs.json" --spp 8 --size 32x32 --quiet -o "$work/zs.exr"
 if command -v oiiotool >/dev/null 2>&1; then
     info=$(oiiotool --info -v "$work/sobol.exr")
