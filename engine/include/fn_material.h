@@ -59,10 +59,13 @@ typedef struct fn_material_conductor {
     float roughness; /* in (0, 1]; default 0.3 */
 } fn_material_conductor;
 
-/* "rough-dielectric": rough glass, GGX microfacets. */
+/* "rough-dielectric": rough glass, GGX microfacets. By default its Fresnel term is taken at the
+ * shading normal and splits a reflecting and a refracting lobe, as Blender Cycles 3.4's Glass BSDF
+ * does; microfacet_fresnel takes it at each microfacet normal instead (Walter et al. 2007, pbrt-v4). */
 typedef struct fn_material_rough_dielectric {
-    float ior;       /* finite, positive and not 1; default 1.5 */
-    float roughness; /* in (0, 1]; default 0.3 */
+    float ior;               /* finite, positive and not 1; default 1.5 */
+    float roughness;         /* in (0, 1]; default 0.3 */
+    bool microfacet_fresnel; /* default false: Cycles 3.4's model */
 } fn_material_rough_dielectric;
 
 /* A material description: the model's name and, in the member for that model, its parameters:

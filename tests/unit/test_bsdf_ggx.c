@@ -20,8 +20,10 @@
  *     rough_dielectric.c), so only R + T with that factor undone is the scattered fraction of energy.
  *     At low roughness the loss of single scattering is small: > 0.95 for the conductor at normal
  *     incidence, > 0.9 for the dielectric.
- * Also: the conductor is reciprocal, the dielectric obeys f(wo, wi) / eta_o^2 = f(wi, wo) / eta_i^2,
- * and the parameters validate and default.
+ * The dielectric runs with its Fresnel term at the shading normal (the default) and at the microfacet.
+ * Also: the conductor is reciprocal, the microfacet dielectric obeys f(wo, wi) / eta_o^2 = f(wi, wo) /
+ * eta_i^2 (the default is not reciprocal: F(wo.n) is not F(wi.n)), the two placements differ by F
+ * alone, and the parameters validate and default.
  *
  * Each statistical check is shown to reject an injected bug (test-only copies of the model tables):
  *   - pdf() returning twice the density                       -> chi-square (both models);
@@ -71,8 +73,9 @@
 #define MIN_COS 1e-3f
 #define N_ANGLES 4
 #define N_ROUGHNESS 3
-/* the chi-square tests that must pass: conductor angles x roughness, dielectric angles x roughness x 2 sides */
-#define N_CHI2_TESTS (N_ANGLES * N_ROUGHNESS * 3)
+/* the chi-square tests that must pass: conductor angles x roughness, dielectric angles x roughness x
+ * 2 sides x 2 Fresnel placements */
+#define N_CHI2_TESTS (N_ANGLES * N_ROUGHNESS * 5)
 
 static const double angles_deg[N_ANGLES] = {0.0, 30.0, 60.0, 85.0};
 static const float roughnesses[N_ROUGHNESS] = {0.1f, 0.4f, 0.9f};
@@ -186,7 +189,9 @@ typedef struct run_result {
 
 static const fn_vec3 tilted_normal = {0.3f, -0.5f, 0.81240384f}; /* unit, off the axes */
 
-static bsdf_case make_case(const fn_bsdf_model *model, float roughness, double theta_deg, bool inside)
+/* microfacet_fresnel: for the dielectric, F at the microfacet normal rather than the shading one. */
+static bsdf_case make_glass_or_metal_case(const fn_bsdf_model *model, float roughness, double theta_deg, bool inside,
+                                          bool microfacet_fresnel)
 {
     bsdf_case c;
     memset(&c, 0, sizeof c);
@@ -195,6 +200,7 @@ static bsdf_case make_case(const fn_bsdf_model *model, float roughness, double t
     fn_material_desc d = {.model = model->name};
     if (c.dielectric) {
         d.rough_dielectric.roughness = roughness;
+        d.rough_dielectric.microfacet_fresnel = microfacet_fresnel;
     } else {
         d.conductor.roughness = roughness;
     }
@@ -211,6 +217,11 @@ static bsdf_case make_case(const fn_bsdf_model *model, float roughness, double t
                           (float)(inside ? -cos(th) : cos(th)));
     c.wo = fn_normalize(fn_local_to_world(local, c.sh.n));
     return c;
+}
+
+static bsdf_case make_case(const fn_bsdf_model *model, float roughness, double theta_deg, bool inside)
+{
+    return make_glass_or_metal_case(model, roughness, theta_deg, inside, false);
 }
 
 static double case_pdf(const void *ctx, fn_vec3 w)
@@ -460,15 +471,19 @@ static void test_conductor_statistics(void **state)
 static void test_rough_dielectric_statistics(void **state)
 {
     (void)state;
-    for (int side = 0; side < 2; ++side) {
-        for (int ir = 0; ir < N_ROUGHNESS; ++ir) {
-            for (int ia = 0; ia < N_ANGLES; ++ia) {
-                bsdf_case c = make_case(&fn_model_rough_dielectric, roughnesses[ir], angles_deg[ia], side == 1);
-                run_result r = run_case(&c, 2000u + (uint64_t)(side * 100 + ir * N_ANGLES + ia));
-                print_run("rough-dielectric", &c, angles_deg[ia], side == 1, &r);
-                assert_run_passes("rough-dielectric", &r);
-                if (ir == 0) {
-                    assert_true(r.energy > 0.9);
+    for (int micro = 0; micro < 2; ++micro) {
+        const char *what = micro ? "rough-dielectric micro" : "rough-dielectric";
+        for (int side = 0; side < 2; ++side) {
+            for (int ir = 0; ir < N_ROUGHNESS; ++ir) {
+                for (int ia = 0; ia < N_ANGLES; ++ia) {
+                    bsdf_case c = make_glass_or_metal_case(&fn_model_rough_dielectric, roughnesses[ir],
+                                                           angles_deg[ia], side == 1, micro == 1);
+                    run_result r = run_case(&c, 2000u + (uint64_t)(micro * 1000 + side * 100 + ir * N_ANGLES + ia));
+                    print_run(what, &c, angles_deg[ia], side == 1, &r);
+                    assert_run_passes(what, &r);
+                    if (ir == 0) {
+                        assert_true(r.energy > 0.9);
+                    }
                 }
             }
         }
@@ -512,7 +527,7 @@ static void test_rough_dielectric_reciprocity(void **state)
      * = 1 - (1 - c^2) ior^2 cancels). */
     fn_rng rng = fn_rng_seeded(7, 2);
     for (int ir = 0; ir < N_ROUGHNESS; ++ir) {
-        bsdf_case c = make_case(&fn_model_rough_dielectric, roughnesses[ir], 0.0, false);
+        bsdf_case c = make_glass_or_metal_case(&fn_model_rough_dielectric, roughnesses[ir], 0.0, false, true);
         int transmitted = 0, skipped = 0;
         for (int i = 0; i < 100000; ++i) {
             fn_vec3 wo, wi;
@@ -535,6 +550,48 @@ static void test_rough_dielectric_reciprocity(void **state)
                       (double)roughnesses[ir], transmitted, skipped);
         assert_true(transmitted > 5000);
         assert_true(skipped < 2000);
+    }
+}
+
+/* The two Fresnel placements differ only in F: for every pair, with h the microfacet normal that
+ * scatters wo into wi and F_n = F(wo.n), F_h = F(wo.h), the shading normal's model times the
+ * microfacet's F part equals the microfacet's model times the shading normal's, in f and in pdf:
+ *     reflection    f_n F_h = f_h F_n,    transmission    f_n (1 - F_h) = f_h (1 - F_n). */
+static void test_rough_dielectric_fresnel_split(void **state)
+{
+    (void)state;
+    fn_rng rng = fn_rng_seeded(7, 3);
+    for (int ir = 0; ir < N_ROUGHNESS; ++ir) {
+        bsdf_case n = make_case(&fn_model_rough_dielectric, roughnesses[ir], 0.0, false);
+        bsdf_case h = make_glass_or_metal_case(&fn_model_rough_dielectric, roughnesses[ir], 0.0, false, true);
+        double ior = n.mat.params.rough_dielectric.ior;
+        int reflected = 0, transmitted = 0, differ = 0, skipped = 0;
+        for (int i = 0; i < 100000; ++i) {
+            fn_vec3 wo, wi;
+            random_pair(&rng, &wo, &wi);
+            bool o_out = fn_dot(wo, n.sh.n) > 0.0f, i_out = fn_dot(wi, n.sh.n) > 0.0f;
+            double eta_o = o_out ? 1.0 : ior, eta_i = i_out ? 1.0 : ior;
+            fn_vec3 m = fn_normalize(fn_add(fn_scale(wo, (float)eta_o), fn_scale(wi, (float)eta_i)));
+            m = fn_dot(m, n.sh.n) < 0.0f ? fn_neg(m) : m;
+            if (o_out != i_out && fabsf(fn_dot(m, o_out ? wo : wi)) < 0.03f) {
+                skipped++; /* the inside direction at the critical angle: F(wo.h) is ill-conditioned */
+                continue;
+            }
+            double f_shading = fn_ggx_fresnel_dielectric(fn_dot(wo, n.sh.n), (float)ior);
+            double f_micro = fn_ggx_fresnel_dielectric(fn_dot(wo, m), (float)ior);
+            bool reflect = o_out == i_out;
+            double part_n = reflect ? f_shading : 1.0 - f_shading, part_h = reflect ? f_micro : 1.0 - f_micro;
+            double en = n.model->eval(&n.mat, &n.sh, wo, wi).r, eh = h.model->eval(&h.mat, &h.sh, wo, wi).r;
+            double pn = n.model->pdf(&n.mat, &n.sh, wo, wi), ph = h.model->pdf(&h.mat, &h.sh, wo, wi);
+            assert_true(fabs(en * part_h - eh * part_n) <= 1e-3 * fmax(en * part_h, eh * part_n) + 1e-7);
+            assert_true(fabs(pn * part_h - ph * part_n) <= 1e-3 * fmax(pn * part_h, ph * part_n) + 1e-7);
+            reflected += reflect && en > 0.0;
+            transmitted += !reflect && en > 0.0;
+            differ += fabs(en - eh) > 1e-3 * fmax(en, eh);
+        }
+        print_message("rough-dielectric Fresnel split r %.1f: %d reflected and %d transmitted pairs, %d differ, "
+                      "%d skipped\n", (double)roughnesses[ir], reflected, transmitted, differ, skipped);
+        assert_true(reflected > 5000 && transmitted > 5000 && differ > 10000 && skipped < 2000);
     }
 }
 
@@ -587,6 +644,7 @@ static void test_parameters(void **state)
     assert_int_equal(fn_material_create(ctx, &g, &m), FN_OK);
     assert_float_equal(m->params.rough_dielectric.ior, 1.5f, 0.0f);
     assert_float_equal(m->params.rough_dielectric.roughness, 0.3f, 0.0f);
+    assert_false(m->params.rough_dielectric.microfacet_fresnel); /* Cycles 3.4's placement */
     fn_material_release(m);
     const float bad_ior[] = {-1.5f, 1.0f, INFINITY, NAN};
     for (int i = 0; i < 4; ++i) {
@@ -696,7 +754,7 @@ static bool sample_d_dielectric(const fn_material *m, const fn_shading *sh, fn_v
         return false; /* a microfacet facing away from wo */
     }
     fn_vec3 li;
-    if (uc < fn_ggx_fresnel_dielectric(c, p->ior)) {
+    if (uc < fn_ggx_fresnel_dielectric(p->microfacet_fresnel ? c : lo.z, p->ior)) {
         li = fn_sub(fn_scale(h, 2.0f * c), lo);
     } else {
         float etap = c > 0.0f ? p->ior : 1.0f / p->ior;
@@ -768,6 +826,7 @@ int main(void)
         cmocka_unit_test(test_parameters),
         cmocka_unit_test(test_conductor_reciprocity),
         cmocka_unit_test(test_rough_dielectric_reciprocity),
+        cmocka_unit_test(test_rough_dielectric_fresnel_split),
         cmocka_unit_test(test_conductor_statistics),
         cmocka_unit_test(test_rough_dielectric_statistics),
         cmocka_unit_test(test_injected_bugs_are_caught),

@@ -1,15 +1,23 @@
-/* Rough glass: Walter et al. 2007 ("Microfacet Models for Refraction through Rough Surfaces") with
- * the GGX distribution, height-correlated Smith G2 (ggx.h) and the exact dielectric Fresnel term at
- * the microfacet normal; the formulation follows pbrt-v4's DielectricBxDF. Parameters: ior (inside;
- * the side the geometric normal points to is outside, ior 1), default 1.5, finite, > 0 and not 1
- * (an index-matched boundary passes light straight through, a delta this model has no lobe for);
- * roughness in (0, 1], default 0.3, alpha = roughness^2 (clamped, see ggx.h). No tint.
+/* Rough glass: GGX microfacets with height-correlated Smith G2 (ggx.h), after Walter et al. 2007
+ * ("Microfacet Models for Refraction through Rough Surfaces"); the formulation follows pbrt-v4's
+ * DielectricBxDF. Parameters: ior (inside; the side the geometric normal points to is outside, ior 1),
+ * default 1.5, finite, > 0 and not 1 (an index-matched boundary passes light straight through, a delta
+ * this model has no lobe for); roughness in (0, 1], default 0.3, alpha = roughness^2 (clamped, see
+ * ggx.h); microfacet_fresnel, default false. No tint.
+ *
+ * The Fresnel term F that splits reflection from refraction is, by default, F(wo.n) at the shading
+ * normal: a GGX reflecting lobe of weight F and a GGX refracting lobe of weight 1 - F, which is what
+ * Blender Cycles 3.4's Glass BSDF (GGX) computes, so that scenes match their Cycles references. With
+ * microfacet_fresnel it is F(wo.h) at the microfacet normal, Walter's and pbrt-v4's model. Measured on
+ * the glossy Cornell box at 1024 spp against its Cycles reference (docs/references.md): the microfacet
+ * model is 1-2 % brighter around the frosted sphere and fails the whole-image z-test (z 7.3 against
+ * 2.9), the default passes (z 1.1). The default is not reciprocal (F(wo.n) is not F(wi.n)).
  *
  * In the local frame (z = n) let etap = 1 for reflection and, for transmission, the ratio of the
  * index on wi's side to the index on wo's side (ior when wo is outside, 1 / ior when inside). The
  * generalised half vector h = normalize(etap wi + wo), turned to the upper side, is the microfacet
  * normal that scatters wo into wi in both cases; pairs whose wo or wi lies behind h on its own side
- * have no microfacet and get f = pdf = 0. With F = Fresnel(wo.h):
+ * have no microfacet and get f = pdf = 0. With F as above:
  *     reflection    f_r = F D(h) G2 / (4 |cos_o| |cos_i|)
  *     transmission  f_t = (1 - F) D(h) G2 |wi.h| |wo.h| / (|cos_o| |cos_i| (wi.h + wo.h / etap)^2) / etap^2
  * G2 = 1 / (1 + Lambda(wo) + Lambda(wi)) for both, as in pbrt-v4 (for transmission this is an
@@ -20,10 +28,12 @@
  * camera path entering glass carries (1 / ior^2) of the radiance arriving from inside. Hence a
  * lossless boundary's weights do NOT average to 1 over both lobes: E[weight] = R + T / etap^2, and it
  * is R + T (with etap^2 undone on the transmitted part) that is at most 1, and close to 1 at low
- * roughness. Paths that enter and leave the glass pick up ior^2 and 1 / ior^2, which cancel.
+ * roughness. Paths that enter and leave the glass pick up ior^2 and 1 / ior^2, which cancel (Cycles
+ * applies neither, to the same product).
  *
  * Sampling: a visible normal h for wo (seen from wo's side), then reflection with probability F and
- * refraction with probability 1 - F, by uc. The Jacobians of the two maps from h to wi are
+ * refraction with probability 1 - F, by uc; a refraction that h reflects totally is refused (with the
+ * default F; with the microfacet's F it has probability 0). The Jacobians of the two maps from h to wi:
  *     reflection    dh/dwi = 1 / (4 |wi.h|)                          (|wi.h| = |wo.h|)
  *     transmission  dh/dwi = |wi.h| / (wi.h + wo.h / etap)^2          (Walter eq. 17, divided by etap^2
  *                                                                       in numerator and denominator)
@@ -31,6 +41,7 @@
  * is nonzero for a given wi. The weights simplify to G2 / G1(wo) and G2 / (G1(wo) etap^2). */
 #include <stdio.h>
 
+#include "fn_mutant.h"
 #include "ggx.h"
 #include "material_model.h"
 
@@ -67,6 +78,14 @@ static bool dielectric_half(fn_vec3 lo, fn_vec3 li, float eta, fn_vec3 *h, float
  * it is inside (the microfacets it sees then face away from it). */
 static fn_vec3 viewer(fn_vec3 lo) { return lo.z < 0.0f ? fn_neg(lo) : lo; }
 
+/* F for the split between the lobes: at the shading normal (cos_o = wo.n) or at the microfacet's
+ * (cos_oh = wo.h), see the top of the file. */
+static float lobe_fresnel(const fn_material_rough_dielectric *p, float cos_o, float cos_oh)
+{
+    bool microfacet = p->microfacet_fresnel || FN_MUTANT(glass_fresnel_always_microfacet);
+    return fn_ggx_fresnel_dielectric(microfacet ? cos_oh : cos_o, p->ior);
+}
+
 static fn_rgb rough_dielectric_eval(const fn_material *m, const fn_shading *sh, fn_vec3 wo, fn_vec3 wi)
 {
     const fn_material_rough_dielectric *p = &m->params.rough_dielectric;
@@ -79,7 +98,7 @@ static fn_rgb rough_dielectric_eval(const fn_material *m, const fn_shading *sh, 
     }
     float alpha = fn_ggx_alpha(p->roughness);
     float cos_oh = fn_dot(lo, h), cos_ih = fn_dot(li, h);
-    float fresnel = fn_ggx_fresnel_dielectric(cos_oh, p->ior);
+    float fresnel = lobe_fresnel(p, lo.z, cos_oh);
     float dg = fn_ggx_d(h, alpha) * fn_ggx_g2(lo, li, alpha);
     float f;
     if (reflect) {
@@ -104,7 +123,7 @@ static float rough_dielectric_pdf(const fn_material *m, const fn_shading *sh, fn
     }
     float alpha = fn_ggx_alpha(p->roughness);
     float cos_oh = fn_dot(lo, h), cos_ih = fn_dot(li, h);
-    float fresnel = fn_ggx_fresnel_dielectric(cos_oh, p->ior);
+    float fresnel = lobe_fresnel(p, lo.z, cos_oh);
     float pdf_h = fn_ggx_pdf_visible(viewer(lo), h, alpha);
     if (reflect) {
         return fresnel * pdf_h / (4.0f * fabsf(cos_oh));
@@ -130,7 +149,7 @@ static bool rough_dielectric_sample(const fn_material *m, const fn_shading *sh, 
     if (cos_oh == 0.0f || !(pdf_h > 0.0f)) {
         return false;
     }
-    float fresnel = fn_ggx_fresnel_dielectric(cos_oh, p->ior);
+    float fresnel = lobe_fresnel(p, lo.z, cos_oh);
     fn_vec3 li;
     float pdf, weight;
     if (uc < fresnel) {
@@ -147,7 +166,7 @@ static bool rough_dielectric_sample(const fn_material *m, const fn_shading *sh, 
         float c = fabsf(cos_oh);
         float sin2_t = (1.0f - c * c) / (etap * etap);
         if (sin2_t >= 1.0f) {
-            return false; /* total internal reflection, where fresnel = 1 and uc < 1 chose reflection */
+            return false; /* h reflects totally: lost with the shading normal's F (else F = 1 > uc) */
         }
         float cos_t = sqrtf(fmaxf(0.0f, 1.0f - sin2_t));
         li = fn_add(fn_scale(lo, -1.0f / etap), fn_scale(nn, c / etap - cos_t));

@@ -176,7 +176,8 @@ static const struct material_type {
      {MATERIAL_KEY(conductor, specular, KEY_RGB, false), MATERIAL_KEY(conductor, roughness, KEY_POSITIVE, false)}},
     {"rough-dielectric",
      {MATERIAL_KEY(rough_dielectric, ior, KEY_POSITIVE, false),
-      MATERIAL_KEY(rough_dielectric, roughness, KEY_POSITIVE, false)}},
+      MATERIAL_KEY(rough_dielectric, roughness, KEY_POSITIVE, false),
+      MATERIAL_KEY(rough_dielectric, microfacet_fresnel, KEY_BOOL, false)}},
 };
 
 /* The registry's entry for the type and the loader's keys for it; NULL, with the message, when the
