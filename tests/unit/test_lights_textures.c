@@ -262,9 +262,16 @@ static void test_light_set_alone(void **state)
     assert_non_null(strstr(fn_context_error(ctx), "at most one environment"));
     assert_int_equal(fn_light_set_commit(set, &prims, material_of, &pm), FN_OK);
     assert_float_equal(fn_light_set_environment_radiance(set, fn_v3(0, 1, 0)).g, 0.5f, 0.0f);
+    /* half of the choices, whatever the scene's radius makes its power; the area lights share the
+     * other half by power */
     float share = fn_light_set_pmf(set, 0);
-    assert_true(share > 0.0f && share < 1.0f);
+    assert_float_equal(share, 0.5f, 1e-6f);
     assert_float_equal(fn_light_set_environment_pdf(set, fn_v3(0, 1, 0)), share / (4.0 * PI), 1e-7);
+    double placed = 0.0;
+    for (uint32_t i = 1; i < fn_light_set_count(set); ++i) {
+        placed += fn_light_set_pmf(set, i);
+    }
+    assert_float_equal(placed, 0.5, 1e-6);
     fn_light_set_release(set);
 
     /* analytic surfaces are not sampled, so they must not emit */

@@ -1,6 +1,14 @@
-/* The light set: the declared lights, one area light per emissive primitive, the choice of a light
- * in proportion to its power, and the pdfs that multiple importance sampling needs for directions
- * found by BSDF sampling. */
+/* The light set: the declared lights, one area light per emissive primitive, the choice of a light,
+ * and the pdfs that multiple importance sampling needs for directions found by BSDF sampling.
+ *
+ * The choice: the environment (a scene has at most one) takes half of the choices when there are
+ * other lights, which share the other half in proportion to their power, as pbrt-v4's BVH light
+ * sampler shares between its infinite lights and the rest.
+ * An environment's power is only an estimate from the scene's radius (environment.c) and grows with
+ * it, so by power alone a large floor under a sky gave a 2 x 2 lamp 13 % of the choices: the lamp's
+ * glossy reflections then came mostly from rare light samples weighted 7.7 x, and 0.34 % of the
+ * rough metal spheres' pixels failed their gate at 64 spp with the per-pixel variance 2-3 x higher
+ * (scenes/rough-metal-spheres.json, measured 2026-12-22; with the fixed share 0.002 % fail). */
 #include <stdlib.h>
 
 #include "fn_light_set.h"
@@ -200,9 +208,19 @@ fn_status fn_light_set_commit(fn_light_set *set, const fn_prims *prims, fn_prim_
     }
     set->nlights = n = k;
     set->nprims = nprims;
+    double placed_power = 0.0;
+    for (uint32_t i = 0; i < n; ++i) {
+        if (set->lights[i].desc.kind != FN_LIGHT_ENVIRONMENT) {
+            placed_power += mean3(set->lights[i].ops->power(&set->lights[i]));
+        }
+    }
     double total = 0.0;
     for (uint32_t i = 0; i < n; ++i) {
-        total += mean3(set->lights[i].ops->power(&set->lights[i]));
+        double weight = mean3(set->lights[i].ops->power(&set->lights[i]));
+        if (set->lights[i].desc.kind == FN_LIGHT_ENVIRONMENT && weight > 0.0 && placed_power > 0.0) {
+            weight = placed_power; /* a share equal to all the placed lights' together */
+        }
+        total += weight;
         set->cdf[i] = total;
     }
     for (uint32_t i = n; i-- > 0;) { /* backwards: each pmf needs the unnormalised entry before it */
