@@ -53,10 +53,13 @@ typedef struct fn_material_phong {
     float exponent;                   /* in [1, 1e5]; default 32 */
 } fn_material_phong;
 
-/* "conductor": rough metal, GGX microfacets (alpha = roughness^2, as in Cycles). */
+/* "conductor": rough metal, GGX microfacets (alpha = roughness^2, as in Cycles). Masking-shadowing
+ * is Smith's uncorrelated G1(wo) G1(wi), as Cycles 3.4 computes it, or with height_correlated Heitz
+ * 2014's height-correlated form (pbrt-v4), the same for rough-dielectric. */
 typedef struct fn_material_conductor {
-    fn_rgb specular; /* tint in [0, 1]; default white */
-    float roughness; /* in (0, 1]; default 0.3 */
+    fn_rgb specular;        /* tint in [0, 1]; default white */
+    float roughness;        /* in (0, 1]; default 0.3 */
+    bool height_correlated; /* default false: Cycles 3.4's masking */
 } fn_material_conductor;
 
 /* "rough-dielectric": rough glass, GGX microfacets. By default its Fresnel term is taken at the
@@ -66,6 +69,7 @@ typedef struct fn_material_rough_dielectric {
     float ior;               /* finite, positive and not 1; default 1.5 */
     float roughness;         /* in (0, 1]; default 0.3 */
     bool microfacet_fresnel; /* default false: Cycles 3.4's model */
+    bool height_correlated;  /* as conductor's */
 } fn_material_rough_dielectric;
 
 /* A material description: the model's name and, in the member for that model, its parameters:

@@ -19,7 +19,9 @@
 # 4.045 blocks, 2.934 image; 99.75 % must accept):
 #   cornell-box          pixels 99.990 % accept, blocks max z 2.79, image max z 1.98, relMSE 0.0133
 #   cornell-box-spheres  pixels 99.998 %,        blocks max z 2.21, image max z 1.18, relMSE 0.241
-#   cornell-box-glossy   pixels 99.998 %,        blocks max z 3.13, image max z 1.54, relMSE 0.245
+#   cornell-box-glossy   pixels 100.000 %,       blocks max z 3.48, image max z 1.87, relMSE 0.110
+#   rough-metal-spheres  pixels 99.998 %,        blocks all accept,  image max z 1.13, relMSE 0.0123
+#     (its masking height-correlated in place of Cycles 3.4's G1 G1: 79 % of blocks, image z 17.4)
 # quick mode (64 x 64, 32 spp; thresholds 4.931, 3.707, 2.934): cornell-box 99.878 %, 2.57, 0.39;
 # spheres 99.951 %, 2.11, 0.63.
 set -u
@@ -37,7 +39,8 @@ fi
 # scene | reference image
 table="cornell-box cycles-mean.exr
 cornell-box-spheres cycles-mean.exr
-cornell-box-glossy cycles-mean.exr"
+cornell-box-glossy cycles-mean.exr
+rough-metal-spheres cycles-mean.exr"
 
 json_number() { # json_number FILE KEY: the first number of that name (the provenance files' top level)
     sed -n "s/^ *\"$2\": \([0-9.eE+-]*\),\{0,1\}$/\1/p" "$1" | head -1

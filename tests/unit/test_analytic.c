@@ -16,8 +16,9 @@
  *   rough metal      a white GGX conductor plane under a constant sky, seen obliquely, direct light
  *                    only: L_o = L times the directional albedo of the BSDF for each camera ray's wo,
  *                    integral of D G2 / (4 cos_o) over the hemisphere, by a midpoint quadrature of
- *                    Walter et al.'s D and the height-correlated Smith G2 (Heitz 2014) written out
- *                    here, not the engine's.
+ *                    Walter et al.'s D and Smith's uncorrelated G1(wo) G1(wi) (the conductor's
+ *                    default, as Cycles 3.4) written out here, not the engine's; the
+ *                    height-correlated G2 is 2.2 % brighter in this view and fails (z -5.2).
  *   phong lobe       the same with a white Blinn-Phong lobe (exponent 8, no diffuse part) seen from
  *                    straight above: its normalisation (Giesen 2009) makes the directional albedo 1
  *                    at normal incidence; the answer is the quadrature of c(e) cos^e(theta_h) cos_i
@@ -291,7 +292,7 @@ static double ggx_lobe(double cos_o, double cos_i, double cos_h, double alpha)
 {
     double a2 = alpha * alpha, t = (a2 - 1.0) * cos_h * cos_h + 1.0;
     double dist = a2 / (3.14159265358979323846 * t * t);
-    double g2 = 1.0 / (1.0 + ggx_lambda(cos_o, alpha) + ggx_lambda(cos_i, alpha));
+    double g2 = 1.0 / ((1.0 + ggx_lambda(cos_o, alpha)) * (1.0 + ggx_lambda(cos_i, alpha))); /* uncorrelated */
     return dist * g2 / (4.0 * cos_o);
 }
 

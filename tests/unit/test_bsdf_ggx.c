@@ -1,7 +1,8 @@
 /* The GGX microfacet models (conductor, rough-dielectric) and their shared distribution (ggx.h).
  *
  * Distribution: D integrates to 1 over the projected hemisphere, the visible-normal density to 1
- * over h, G1 lies in [0, 1] and G1(wo) G1(wi) <= G2 <= min(G1(wo), G1(wi)).
+ * over h, G1 lies in [0, 1], the height-correlated G1(wo) G1(wi) <= G2 <= min(G1(wo), G1(wi)) and the
+ * uncorrelated G2 = G1(wo) G1(wi).
  *
  * Each model, at incoming angles 0, 30, 60, 85 degrees (the dielectric from outside and from inside)
  * and roughness 0.1, 0.4, 0.9, with 1e6 samples:
@@ -20,7 +21,8 @@
  *     rough_dielectric.c), so only R + T with that factor undone is the scattered fraction of energy.
  *     At low roughness the loss of single scattering is small: > 0.95 for the conductor at normal
  *     incidence, > 0.9 for the dielectric.
- * The dielectric runs with its Fresnel term at the shading normal (the default) and at the microfacet.
+ * The conductor runs with both maskings; the dielectric as Cycles 3.4 computes it (the default: F at
+ * the shading normal, uncorrelated masking) and as pbrt-v4 does (F at the microfacet, correlated).
  * Also: the conductor is reciprocal, the microfacet dielectric obeys f(wo, wi) / eta_o^2 = f(wi, wo) /
  * eta_i^2 (the default is not reciprocal: F(wo.n) is not F(wi.n)), the two placements differ by F
  * alone, and the parameters validate and default.
@@ -73,9 +75,9 @@
 #define MIN_COS 1e-3f
 #define N_ANGLES 4
 #define N_ROUGHNESS 3
-/* the chi-square tests that must pass: conductor angles x roughness, dielectric angles x roughness x
- * 2 sides x 2 Fresnel placements */
-#define N_CHI2_TESTS (N_ANGLES * N_ROUGHNESS * 5)
+/* the chi-square tests that must pass: angles x roughness x (conductor x 2 maskings, dielectric x 2
+ * sides x 2 models) */
+#define N_CHI2_TESTS (N_ANGLES * N_ROUGHNESS * 6)
 
 static const double angles_deg[N_ANGLES] = {0.0, 30.0, 60.0, 85.0};
 static const float roughnesses[N_ROUGHNESS] = {0.1f, 0.4f, 0.9f};
@@ -189,9 +191,10 @@ typedef struct run_result {
 
 static const fn_vec3 tilted_normal = {0.3f, -0.5f, 0.81240384f}; /* unit, off the axes */
 
-/* microfacet_fresnel: for the dielectric, F at the microfacet normal rather than the shading one. */
-static bsdf_case make_glass_or_metal_case(const fn_bsdf_model *model, float roughness, double theta_deg, bool inside,
-                                          bool microfacet_fresnel)
+/* The variants: height_correlated masking (both models); microfacet_fresnel, for the dielectric, F at
+ * the microfacet normal rather than the shading one. */
+static bsdf_case make_variant_case(const fn_bsdf_model *model, float roughness, double theta_deg, bool inside,
+                                   bool microfacet_fresnel, bool height_correlated)
 {
     bsdf_case c;
     memset(&c, 0, sizeof c);
@@ -201,7 +204,9 @@ static bsdf_case make_glass_or_metal_case(const fn_bsdf_model *model, float roug
     if (c.dielectric) {
         d.rough_dielectric.roughness = roughness;
         d.rough_dielectric.microfacet_fresnel = microfacet_fresnel;
+        d.rough_dielectric.height_correlated = height_correlated;
     } else {
+        d.conductor.height_correlated = height_correlated;
         d.conductor.roughness = roughness;
     }
     char err[128] = "";
@@ -221,7 +226,7 @@ static bsdf_case make_glass_or_metal_case(const fn_bsdf_model *model, float roug
 
 static bsdf_case make_case(const fn_bsdf_model *model, float roughness, double theta_deg, bool inside)
 {
-    return make_glass_or_metal_case(model, roughness, theta_deg, inside, false);
+    return make_variant_case(model, roughness, theta_deg, inside, false, false);
 }
 
 static double case_pdf(const void *ctx, fn_vec3 w)
@@ -421,11 +426,12 @@ static void test_masking_bounds(void **state)
                 fn_vec3 wo = fn_v3((float)sin(ti), 0.0f, (float)cos(ti));
                 fn_vec3 wi = fn_v3((float)(-sin(tj) * 0.6), (float)(sin(tj) * 0.8), (float)cos(tj));
                 float g1o = fn_ggx_g1(wo, alphas[a]), g1i = fn_ggx_g1(wi, alphas[a]);
-                float g2 = fn_ggx_g2(wo, wi, alphas[a]);
+                float g2 = fn_ggx_g2(wo, wi, alphas[a], true);
                 assert_true(g1o >= 0.0f && g1o <= 1.0f);
                 assert_true(g1i >= 0.0f && g1i <= 1.0f);
                 assert_true(g2 <= fminf(g1o, g1i) * (1.0f + 1e-6f));
                 assert_true(g2 >= g1o * g1i * (1.0f - 1e-6f)); /* correlation only helps */
+                assert_float_equal(fn_ggx_g2(wo, wi, alphas[a], false), g1o * g1i, 1e-6f);
                 /* Lambda is symmetric in the side */
                 assert_float_equal(fn_ggx_g1(fn_v3(wo.x, wo.y, -wo.z), alphas[a]), g1o, 0.0f);
             }
@@ -455,14 +461,18 @@ static void test_fresnel(void **state)
 static void test_conductor_statistics(void **state)
 {
     (void)state;
-    for (int ir = 0; ir < N_ROUGHNESS; ++ir) {
-        for (int ia = 0; ia < N_ANGLES; ++ia) {
-            bsdf_case c = make_case(&fn_model_conductor, roughnesses[ir], angles_deg[ia], false);
-            run_result r = run_case(&c, 1000u + (uint64_t)(ir * N_ANGLES + ia));
-            print_run("conductor", &c, angles_deg[ia], false, &r);
-            assert_run_passes("conductor", &r);
-            if (ir == 0 && ia == 0) {
-                assert_true(r.energy > 0.95); /* single scattering loses little at low roughness */
+    for (int hc = 0; hc < 2; ++hc) {
+        const char *what = hc ? "conductor correlated" : "conductor";
+        for (int ir = 0; ir < N_ROUGHNESS; ++ir) {
+            for (int ia = 0; ia < N_ANGLES; ++ia) {
+                bsdf_case c = make_variant_case(&fn_model_conductor, roughnesses[ir], angles_deg[ia], false, false,
+                                                hc == 1);
+                run_result r = run_case(&c, 1000u + (uint64_t)(hc * 100 + ir * N_ANGLES + ia));
+                print_run(what, &c, angles_deg[ia], false, &r);
+                assert_run_passes(what, &r);
+                if (ir == 0 && ia == 0) {
+                    assert_true(r.energy > 0.95); /* single scattering loses little at low roughness */
+                }
             }
         }
     }
@@ -471,13 +481,13 @@ static void test_conductor_statistics(void **state)
 static void test_rough_dielectric_statistics(void **state)
 {
     (void)state;
-    for (int micro = 0; micro < 2; ++micro) {
-        const char *what = micro ? "rough-dielectric micro" : "rough-dielectric";
+    for (int micro = 0; micro < 2; ++micro) { /* Cycles 3.4's model, then pbrt-v4's */
+        const char *what = micro ? "rough-dielectric pbrt" : "rough-dielectric";
         for (int side = 0; side < 2; ++side) {
             for (int ir = 0; ir < N_ROUGHNESS; ++ir) {
                 for (int ia = 0; ia < N_ANGLES; ++ia) {
-                    bsdf_case c = make_glass_or_metal_case(&fn_model_rough_dielectric, roughnesses[ir],
-                                                           angles_deg[ia], side == 1, micro == 1);
+                    bsdf_case c = make_variant_case(&fn_model_rough_dielectric, roughnesses[ir], angles_deg[ia],
+                                                    side == 1, micro == 1, micro == 1);
                     run_result r = run_case(&c, 2000u + (uint64_t)(micro * 1000 + side * 100 + ir * N_ANGLES + ia));
                     print_run(what, &c, angles_deg[ia], side == 1, &r);
                     assert_run_passes(what, &r);
@@ -527,7 +537,7 @@ static void test_rough_dielectric_reciprocity(void **state)
      * = 1 - (1 - c^2) ior^2 cancels). */
     fn_rng rng = fn_rng_seeded(7, 2);
     for (int ir = 0; ir < N_ROUGHNESS; ++ir) {
-        bsdf_case c = make_glass_or_metal_case(&fn_model_rough_dielectric, roughnesses[ir], 0.0, false, true);
+        bsdf_case c = make_variant_case(&fn_model_rough_dielectric, roughnesses[ir], 0.0, false, true, true);
         int transmitted = 0, skipped = 0;
         for (int i = 0; i < 100000; ++i) {
             fn_vec3 wo, wi;
@@ -563,7 +573,7 @@ static void test_rough_dielectric_fresnel_split(void **state)
     fn_rng rng = fn_rng_seeded(7, 3);
     for (int ir = 0; ir < N_ROUGHNESS; ++ir) {
         bsdf_case n = make_case(&fn_model_rough_dielectric, roughnesses[ir], 0.0, false);
-        bsdf_case h = make_glass_or_metal_case(&fn_model_rough_dielectric, roughnesses[ir], 0.0, false, true);
+        bsdf_case h = make_variant_case(&fn_model_rough_dielectric, roughnesses[ir], 0.0, false, true, false);
         double ior = n.mat.params.rough_dielectric.ior;
         int reflected = 0, transmitted = 0, differ = 0, skipped = 0;
         for (int i = 0; i < 100000; ++i) {
@@ -604,6 +614,7 @@ static void test_parameters(void **state)
     assert_int_equal(fn_material_create(ctx, &d, &m), FN_OK);
     assert_float_equal(m->params.conductor.roughness, 0.3f, 0.0f);
     assert_float_equal(m->params.conductor.specular.g, 1.0f, 0.0f);
+    assert_false(m->params.conductor.height_correlated);
     fn_material_release(m);
     d.conductor.specular = fn_rgb3(1.0f, 0.5f, 0.25f);
     d.conductor.roughness = 0.5f;
@@ -645,6 +656,7 @@ static void test_parameters(void **state)
     assert_float_equal(m->params.rough_dielectric.ior, 1.5f, 0.0f);
     assert_float_equal(m->params.rough_dielectric.roughness, 0.3f, 0.0f);
     assert_false(m->params.rough_dielectric.microfacet_fresnel); /* Cycles 3.4's placement */
+    assert_false(m->params.rough_dielectric.height_correlated);  /* and masking */
     fn_material_release(m);
     const float bad_ior[] = {-1.5f, 1.0f, INFINITY, NAN};
     for (int i = 0; i < 4; ++i) {
@@ -682,7 +694,9 @@ static float pdf_swapped_dielectric(const fn_material *m, const fn_shading *sh, 
 static float g2_world(const fn_material *m, const fn_shading *sh, fn_vec3 wo, fn_vec3 wi)
 {
     fn_ggx_frame f = fn_ggx_frame_of(sh->n);
-    return fn_ggx_g2(fn_ggx_to_local(&f, wo), fn_ggx_to_local(&f, wi), fn_ggx_alpha(roughness_of(m)));
+    bool correlated = strcmp(m->model->name, "conductor") == 0 ? m->params.conductor.height_correlated
+                                                                : m->params.rough_dielectric.height_correlated;
+    return fn_ggx_g2(fn_ggx_to_local(&f, wo), fn_ggx_to_local(&f, wi), fn_ggx_alpha(roughness_of(m)), correlated);
 }
 
 static fn_rgb eval_no_g_conductor(const fn_material *m, const fn_shading *sh, fn_vec3 wo, fn_vec3 wi)

@@ -1,11 +1,15 @@
-/* A rough conductor (metal): the GGX microfacet reflection model with height-correlated Smith
- * masking-shadowing (Walter et al. 2007, Heitz 2014),
+/* A rough conductor (metal): the GGX microfacet reflection model with Smith masking-shadowing
+ * (Walter et al. 2007), uncorrelated G2 = G1(wo) G1(wi) by default, as Cycles 3.4 computes it, or
+ * height-correlated with height_correlated (Heitz 2014, pbrt-v4; ggx.h),
  *     f(wo, wi) = F D(h) G2(wo, wi) / (4 |n.wo| |n.wi|),   h = (wo + wi) / |wo + wi|,
  * with F = specular, a constant tint. There is no Fresnel term: this is what Cycles' Glossy BSDF
  * (GGX) computes, so that scenes match their Cycles references; a white conductor then loses only
  * the energy that single scattering misses (more at high roughness, where light that would bounce
  * between microfacets is dropped). Parameters: specular in [0, 1] per channel, default (1, 1, 1);
- * roughness in (0, 1], default 0.3, alpha = roughness^2 (clamped, see ggx.h).
+ * roughness in (0, 1], default 0.3, alpha = roughness^2 (clamped, see ggx.h); height_correlated,
+ * default false. Measured (docs/references.md): a white sphere of roughness 1 under a white sky
+ * matches Cycles 3.4 to 0.1 % with G1 G1, and is 4.5 % brighter than it at the rim with the
+ * height-correlated G2.
  *
  * Two-sided: it reflects on the side wo is on (mirrored to the upper side in the local frame).
  * Sampling draws a visible normal h for wo and reflects wo about it; the Jacobian of the reflection
@@ -39,7 +43,8 @@ static fn_rgb conductor_eval(const fn_material *m, const fn_shading *sh, fn_vec3
     }
     float alpha = fn_ggx_alpha(m->params.conductor.roughness);
     fn_vec3 h = fn_normalize(fn_add(lo, li));
-    float f = fn_ggx_d(h, alpha) * fn_ggx_g2(lo, li, alpha) / (4.0f * lo.z * li.z);
+    float f = fn_ggx_d(h, alpha) * fn_ggx_g2(lo, li, alpha, m->params.conductor.height_correlated) /
+              (4.0f * lo.z * li.z);
     return fn_rgb_scale(m->params.conductor.specular, f);
 }
 
@@ -87,7 +92,7 @@ static bool conductor_sample(const fn_material *m, const fn_shading *sh, fn_vec3
         return false;
     }
     /* f |cos_i| / pdf = [F D G2 / (4 cos_o cos_i)] cos_i / [G1(wo) (wo.h) D / (4 cos_o (wo.h))] */
-    float g = fn_ggx_g2(lo, li, alpha) / fn_ggx_g1(lo, alpha);
+    float g = fn_ggx_g2(lo, li, alpha, m->params.conductor.height_correlated) / fn_ggx_g1(lo, alpha);
     if (below) {
         li.z = -li.z;
     }

@@ -39,9 +39,13 @@ float fn_ggx_lambda(fn_vec3 w, float alpha)
 
 float fn_ggx_g1(fn_vec3 w, float alpha) { return 1.0f / (1.0f + fn_ggx_lambda(w, alpha)); }
 
-float fn_ggx_g2(fn_vec3 wo, fn_vec3 wi, float alpha)
+float fn_ggx_g2(fn_vec3 wo, fn_vec3 wi, float alpha, bool height_correlated)
 {
-    return 1.0f / (1.0f + fn_ggx_lambda(wo, alpha) + (FN_MUTANT(ggx_g2_drops_wi) ? 0.0f : fn_ggx_lambda(wi, alpha)));
+    float lambda_i = FN_MUTANT(ggx_g2_drops_wi) ? 0.0f : fn_ggx_lambda(wi, alpha);
+    if (height_correlated) {
+        return 1.0f / (1.0f + fn_ggx_lambda(wo, alpha) + lambda_i);
+    }
+    return fn_ggx_g1(wo, alpha) / (1.0f + lambda_i);
 }
 
 fn_vec3 fn_ggx_sample_visible(fn_vec3 wo, float alpha, float u1, float u2)

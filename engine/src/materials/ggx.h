@@ -11,11 +11,16 @@
  *   D(h)        normalised so that the projected microfacet area is 1: int D(h) (n.h) dh = 1;
  *   Lambda(w)   Smith's auxiliary function, (sqrt(1 + alpha^2 tan^2 theta) - 1) / 2;
  *   G1(w)       1 / (1 + Lambda(w));
- *   G2(wo, wi)  height-correlated masking-shadowing, 1 / (1 + Lambda(wo) + Lambda(wi)).
+ *   G2(wo, wi)  masking-shadowing: uncorrelated, G1(wo) G1(wi), as Blender Cycles 3.4 (and Mitsuba 3)
+ *               compute it, or height-correlated, 1 / (1 + Lambda(wo) + Lambda(wi)) (Heitz 2014,
+ *               pbrt-v4), which is never smaller and is up to 30 % larger at grazing angles (roughness
+ *               1, cos theta_o 0.15).
  * Sampling draws visible normals (Heitz 2018, "Sampling the GGX Distribution of Visible
  * Normals"): density D_wo(h) = G1(wo) max(0, wo.h) D(h) / (wo.n) over h, for wo above the surface. */
 #ifndef FN_GGX_H
 #define FN_GGX_H
+
+#include <stdbool.h>
 
 #include "fn_vec.h"
 
@@ -29,7 +34,7 @@ float fn_ggx_d(fn_vec3 h, float alpha);
 /* Smith's Lambda; symmetric in w.z (the side does not matter); infinite at the horizon. */
 float fn_ggx_lambda(fn_vec3 w, float alpha);
 float fn_ggx_g1(fn_vec3 w, float alpha);
-float fn_ggx_g2(fn_vec3 wo, fn_vec3 wi, float alpha);
+float fn_ggx_g2(fn_vec3 wo, fn_vec3 wi, float alpha, bool height_correlated);
 
 /* A visible normal for wo (wo.z > 0) from (u1, u2) in [0, 1)^2; the result has h.z >= 0. */
 fn_vec3 fn_ggx_sample_visible(fn_vec3 wo, float alpha, float u1, float u2);

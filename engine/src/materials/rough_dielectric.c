@@ -1,9 +1,9 @@
-/* Rough glass: GGX microfacets with height-correlated Smith G2 (ggx.h), after Walter et al. 2007
- * ("Microfacet Models for Refraction through Rough Surfaces"); the formulation follows pbrt-v4's
- * DielectricBxDF. Parameters: ior (inside; the side the geometric normal points to is outside, ior 1),
- * default 1.5, finite, > 0 and not 1 (an index-matched boundary passes light straight through, a delta
- * this model has no lobe for); roughness in (0, 1], default 0.3, alpha = roughness^2 (clamped, see
- * ggx.h); microfacet_fresnel, default false. No tint.
+/* Rough glass: GGX microfacets with Smith G2 (ggx.h: uncorrelated unless height_correlated), after
+ * Walter et al. 2007 ("Microfacet Models for Refraction through Rough Surfaces"); the formulation
+ * follows pbrt-v4's DielectricBxDF. Parameters: ior (inside; the side the geometric normal points
+ * to is outside, ior 1), default 1.5, finite, > 0 and not 1 (an index-matched boundary passes light
+ * straight through, a delta this model has no lobe for); roughness in (0, 1], default 0.3, alpha =
+ * roughness^2 (clamped, see ggx.h); microfacet_fresnel and height_correlated, default false. No tint.
  *
  * The Fresnel term F that splits reflection from refraction is, by default, F(wo.n) at the shading
  * normal: a GGX reflecting lobe of weight F and a GGX refracting lobe of weight 1 - F, which is what
@@ -20,8 +20,8 @@
  * have no microfacet and get f = pdf = 0. With F as above:
  *     reflection    f_r = F D(h) G2 / (4 |cos_o| |cos_i|)
  *     transmission  f_t = (1 - F) D(h) G2 |wi.h| |wo.h| / (|cos_o| |cos_i| (wi.h + wo.h / etap)^2) / etap^2
- * G2 = 1 / (1 + Lambda(wo) + Lambda(wi)) for both, as in pbrt-v4 (for transmission this is an
- * approximation of Heitz 2014's height-correlated form).
+ * G2 = G1(wo) G1(wi) for both, as Cycles 3.4 computes it, or with height_correlated 1 / (1 +
+ * Lambda(wo) + Lambda(wi)), as pbrt-v4 (for transmission an approximation of Heitz 2014's form).
  *
  * Transport: f is the RADIANCE BSDF (pbrt-v4's TransportMode::Radiance). The 1 / etap^2 in f_t is
  * the change of radiance across the boundary (L / ior^2 is conserved along a refracted ray), so a
@@ -99,7 +99,7 @@ static fn_rgb rough_dielectric_eval(const fn_material *m, const fn_shading *sh, 
     float alpha = fn_ggx_alpha(p->roughness);
     float cos_oh = fn_dot(lo, h), cos_ih = fn_dot(li, h);
     float fresnel = lobe_fresnel(p, lo.z, cos_oh);
-    float dg = fn_ggx_d(h, alpha) * fn_ggx_g2(lo, li, alpha);
+    float dg = fn_ggx_d(h, alpha) * fn_ggx_g2(lo, li, alpha, p->height_correlated);
     float f;
     if (reflect) {
         f = fresnel * dg / (4.0f * fabsf(lo.z * li.z));
@@ -158,7 +158,7 @@ static bool rough_dielectric_sample(const fn_material *m, const fn_shading *sh, 
             return false; /* reflected through the macro surface */
         }
         pdf = fresnel * pdf_h / (4.0f * fabsf(cos_oh));
-        weight = fn_ggx_g2(lo, li, alpha) / fn_ggx_g1(lo, alpha);
+        weight = fn_ggx_g2(lo, li, alpha, p->height_correlated) / fn_ggx_g1(lo, alpha);
     } else {
         /* Snell at h, with nn the side of h that wo is on */
         float etap = cos_oh > 0.0f ? p->ior : 1.0f / p->ior;
@@ -176,7 +176,7 @@ static bool rough_dielectric_sample(const fn_material *m, const fn_shading *sh, 
         float cos_ih = fn_dot(li, h);
         float denom = cos_ih + cos_oh / etap;
         pdf = (1.0f - fresnel) * pdf_h * fabsf(cos_ih) / (denom * denom);
-        weight = fn_ggx_g2(lo, li, alpha) / (fn_ggx_g1(lo, alpha) * etap * etap);
+        weight = fn_ggx_g2(lo, li, alpha, p->height_correlated) / (fn_ggx_g1(lo, alpha) * etap * etap);
     }
     if (!(pdf > 0.0f) || !isfinite(pdf)) {
         return false;

@@ -157,7 +157,7 @@ typedef struct material_key {
 #define ALBEDO_KEY(model)                                                                                       \
     {.name = "albedo", .kind = KEY_ALBEDO, .required = true, .offset = offsetof(fn_material_desc, model.albedo), \
      .texture_offset = offsetof(fn_material_desc, model.albedo_texture)}
-#define MATERIAL_MAX_KEYS 3
+#define MATERIAL_MAX_KEYS 4
 
 static const struct material_type {
     const char *type;
@@ -173,11 +173,13 @@ static const struct material_type {
      {ALBEDO_KEY(phong), MATERIAL_KEY(phong, specular, KEY_RGB, true),
       MATERIAL_KEY(phong, exponent, KEY_POSITIVE, false)}},
     {"conductor",
-     {MATERIAL_KEY(conductor, specular, KEY_RGB, false), MATERIAL_KEY(conductor, roughness, KEY_POSITIVE, false)}},
+     {MATERIAL_KEY(conductor, specular, KEY_RGB, false), MATERIAL_KEY(conductor, roughness, KEY_POSITIVE, false),
+      MATERIAL_KEY(conductor, height_correlated, KEY_BOOL, false)}},
     {"rough-dielectric",
      {MATERIAL_KEY(rough_dielectric, ior, KEY_POSITIVE, false),
       MATERIAL_KEY(rough_dielectric, roughness, KEY_POSITIVE, false),
-      MATERIAL_KEY(rough_dielectric, microfacet_fresnel, KEY_BOOL, false)}},
+      MATERIAL_KEY(rough_dielectric, microfacet_fresnel, KEY_BOOL, false),
+      MATERIAL_KEY(rough_dielectric, height_correlated, KEY_BOOL, false)}},
 };
 
 /* The registry's entry for the type and the loader's keys for it; NULL, with the message, when the

@@ -80,6 +80,13 @@ static fn_status check_and_mark(fn_context *ctx, const export_scene *es, double 
                            "%s: materials.%s: Blinn-Phong (phong) has no Cycles equivalent; the Blender exporter "
                            "cannot express it", es->path, name);
         }
+        if ((strcmp(type, "conductor") == 0 || strcmp(type, "rough-dielectric") == 0) &&
+            json_is_true(json_object_get(m, "height_correlated"))) {
+            return fn_fail(ctx, FN_ERROR_INPUT,
+                           "%s: materials.%s.height_correlated: Cycles 3.4's GGX masking is uncorrelated, G1(wo) "
+                           "G1(wi); the Blender exporter cannot express height-correlated masking",
+                           es->path, name);
+        }
         if (strcmp(type, "rough-dielectric") == 0 && json_is_true(json_object_get(m, "microfacet_fresnel"))) {
             return fn_fail(ctx, FN_ERROR_INPUT,
                            "%s: materials.%s.microfacet_fresnel: Cycles 3.4's Glass BSDF takes the Fresnel term at "
