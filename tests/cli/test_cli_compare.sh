@@ -78,6 +78,10 @@ sed 's/"type": "diffuse", "albedo": \[0.7, 0.6, 0.5\]/"type": "rough-dielectric"
     "$scenes/checker-point-light.json" > "$work/in/glass.json"
 expect_exit "$work/out" 1 "materials.clay.microfacet_fresnel: Cycles 3.4's Glass BSDF takes the Fresnel term at the shading normal" \
     export --to blender "$work/in/glass.json" -o "$work/out/x.py"
+sed 's/"type": "diffuse", "albedo": \[0.7, 0.6, 0.5\]/"type": "conductor", "height_correlated": true/' \
+    "$scenes/checker-point-light.json" > "$work/in/metal.json"
+expect_exit "$work/out" 1 "materials.clay.height_correlated: Cycles 3.4's GGX masking is uncorrelated" \
+    export --to blender "$work/in/metal.json" -o "$work/out/x.py"
 expect_exit "$work/out" 2 "no exporter named 'maya'" export --to maya "$scenes/cornell-box.json" -o "$work/out/x"
 expect_exit "$work/out" 2 "need --to NAME" export "$scenes/cornell-box.json"
 expect_exit "$work/out" 1 "no-such.json" export --to blender "$work/in/no-such.json" -o "$work/out/x.py"

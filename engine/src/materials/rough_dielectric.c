@@ -11,7 +11,8 @@
  * microfacet_fresnel it is F(wo.h) at the microfacet normal, Walter's and pbrt-v4's model. Measured on
  * the glossy Cornell box at 1024 spp against its Cycles reference (docs/references.md): the microfacet
  * model is 1-2 % brighter around the frosted sphere and fails the whole-image z-test (z 7.3 against
- * 2.9), the default passes (z 1.1). The default is not reciprocal (F(wo.n) is not F(wi.n)).
+ * 2.9), the default passes (z 1.6 with the default masking, 1.1 with the height-correlated one).
+ * The default is not reciprocal (F(wo.n) is not F(wi.n)).
  *
  * In the local frame (z = n) let etap = 1 for reflection and, for transmission, the ratio of the
  * index on wi's side to the index on wo's side (ior when wo is outside, 1 / ior when inside). The
