@@ -68,18 +68,19 @@ check "export: POV-Ray checker" grep -q "pigment { checker" "$work/out/s.pov"
 rm -f "$work/out"/*
 expect_exit "$work/out" 1 "materials.light: an emissive surface \(area light\) cannot be expressed in POV-Ray" \
     export --to povray "$scenes/cornell-box.json" -o "$work/out/x.pov"
-sed 's/"type": "diffuse", "albedo": \[0.7, 0.6, 0.5\]/"type": "phong", "albedo": [0.5, 0.5, 0.5], "specular": [0.2, 0.2, 0.2]/' \
-    "$scenes/checker-point-light.json" > "$work/in/phong.json"
+# clay_as MATERIAL NAME: the checker scene with its clay ball of another material, as $work/in/NAME.json
+clay_as() {
+    sed "s/\"type\": \"diffuse\", \"albedo\": \[0.7, 0.6, 0.5\]/$1/" "$scenes/checker-point-light.json" > "$work/in/$2.json"
+}
+clay_as '"type": "phong", "albedo": [0.5, 0.5, 0.5], "specular": [0.2, 0.2, 0.2]' phong
 expect_exit "$work/out" 1 "materials.clay: Blinn-Phong \(phong\) has no Cycles equivalent" \
     export --to blender "$work/in/phong.json" -o "$work/out/x.py"
 expect_exit "$work/out" 1 "materials.clay: a 'phong' material cannot be expressed in POV-Ray" \
     export --to povray "$work/in/phong.json" -o "$work/out/x.pov"
-sed 's/"type": "diffuse", "albedo": \[0.7, 0.6, 0.5\]/"type": "rough-dielectric", "microfacet_fresnel": true/' \
-    "$scenes/checker-point-light.json" > "$work/in/glass.json"
+clay_as '"type": "rough-dielectric", "microfacet_fresnel": true' glass
 expect_exit "$work/out" 1 "materials.clay.microfacet_fresnel: Cycles 3.4's Glass BSDF takes the Fresnel term at the shading normal" \
     export --to blender "$work/in/glass.json" -o "$work/out/x.py"
-sed 's/"type": "diffuse", "albedo": \[0.7, 0.6, 0.5\]/"type": "conductor", "height_correlated": true/' \
-    "$scenes/checker-point-light.json" > "$work/in/metal.json"
+clay_as '"type": "conductor", "height_correlated": true' metal
 expect_exit "$work/out" 1 "materials.clay.height_correlated: Cycles 3.4's GGX masking is uncorrelated" \
     export --to blender "$work/in/metal.json" -o "$work/out/x.py"
 expect_exit "$work/out" 2 "no exporter named 'maya'" export --to maya "$scenes/cornell-box.json" -o "$work/out/x"
