@@ -208,19 +208,18 @@ fn_status fn_light_set_commit(fn_light_set *set, const fn_prims *prims, fn_prim_
     }
     set->nlights = n = k;
     set->nprims = nprims;
+    /* each light's weight, its power, into cdf; then the environment's replaced and summed up */
     double placed_power = 0.0;
     for (uint32_t i = 0; i < n; ++i) {
-        if (set->lights[i].desc.kind != FN_LIGHT_ENVIRONMENT) {
-            placed_power += mean3(set->lights[i].ops->power(&set->lights[i]));
-        }
+        set->cdf[i] = mean3(set->lights[i].ops->power(&set->lights[i]));
+        placed_power += set->lights[i].desc.kind != FN_LIGHT_ENVIRONMENT ? set->cdf[i] : 0.0;
     }
     double total = 0.0;
     for (uint32_t i = 0; i < n; ++i) {
-        double weight = mean3(set->lights[i].ops->power(&set->lights[i]));
-        if (set->lights[i].desc.kind == FN_LIGHT_ENVIRONMENT && weight > 0.0 && placed_power > 0.0) {
-            weight = placed_power; /* a share equal to all the placed lights' together */
+        if (set->lights[i].desc.kind == FN_LIGHT_ENVIRONMENT && set->cdf[i] > 0.0 && placed_power > 0.0) {
+            set->cdf[i] = placed_power; /* a share equal to all the placed lights' together */
         }
-        total += weight;
+        total += set->cdf[i];
         set->cdf[i] = total;
     }
     for (uint32_t i = n; i-- > 0;) { /* backwards: each pmf needs the unnormalised entry before it */
