@@ -7,7 +7,7 @@
  * camera with pixel value L.
  *
  * Next-event estimation picks one light with probability proportional to its power (the mean of its
- * RGB power), then a point or direction on it: triangles uniformly by area, spheres uniformly in the
+ * RGB power; the environment beside other lights takes half: fn_light_set.h), then a point or direction on it: triangles uniformly by area, spheres uniformly in the
  * cone they subtend (by area from inside), the environment uniformly over the sphere. Every pdf is
  * with respect to solid angle at the receiver and includes the probability of picking the light. */
 #ifndef FN_LIGHT_H

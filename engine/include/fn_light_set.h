@@ -7,9 +7,10 @@
  * added, then the area lights in primitive order. A scene owns one (fn_scene_lights); it can also
  * be built alone, over any primitives.
  *
- * Choosing a light is pbrt-v4's power light sampler: light i with probability pmf_i = P_i / sum P,
- * P the mean of its RGB power (fn_light.h lists them), found here by binary search of the
- * cumulative shares, so a zero-power light is never chosen. Every pdf below is with respect to
+ * Choosing a light: light i with probability pmf_i = P_i / sum P, P the mean of its RGB power
+ * (fn_light.h lists them), except that the environment, when there are other lights, takes half
+ * whatever its power (light_set.c says why); found by binary search of the cumulative shares, so a
+ * zero-power light is never chosen. Every pdf below is with respect to
  * solid angle at the receiver and includes pmf_i, so MIS weights compare like with like. */
 #ifndef FN_LIGHT_SET_H
 #define FN_LIGHT_SET_H
